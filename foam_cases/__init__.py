@@ -1,0 +1,17 @@
+"""interFoam (VOF) cases for sphvof scenes: write, mesh, run, read.
+
+Public interface (used by the command line and by compare):
+
+- :func:`write_case`, :func:`default_cell`: a standard OpenFOAM case directory from a scene;
+- :func:`run_case`: serial or MPI run with progress, failure detection and ``meta.json``;
+- :func:`doctor`: the state of every external piece;
+- :func:`read_fields`, :func:`output_times`, :func:`front_and_height`, :func:`to_vtk`: results.
+"""
+from .case import default_cell, write_case
+from .errors import FoamError, MeshError
+from .reader import front_and_height, output_times, read_fields, to_vtk, water_volume
+from .runner import run_case
+from .selfcheck import doctor
+
+__all__ = ["FoamError", "MeshError", "default_cell", "doctor", "front_and_height",
+           "output_times", "read_fields", "run_case", "to_vtk", "water_volume", "write_case"]

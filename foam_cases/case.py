@@ -1,0 +1,161 @@
+"""Write a complete, standard interFoam case directory for a scene.
+
+The case runs with plain OpenFOAM commands as well (``cd CASE && interFoam``). Beside the
+OpenFOAM files it holds ``scene.json`` (the resolved scene), ``sphvof.json`` (mesh and volume
+facts), ``mesh.msh`` (the gmsh mesh) and ``case.foam`` (for ParaView / pyvista).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from scenes import scene_hash, scene_to_dict
+from scenes import geometry as geo
+from scenes.model import Scene
+from scenes.provenance import atomic_folder, code_version, write_json
+
+from . import dictionaries as dicts
+from . import mesh as meshing
+from . import v1912
+from .errors import FoamError, MeshError
+from .staircase import build_staircase, cell_fractions
+
+CELL_OVER_DX = 2.5
+
+
+def default_cell(scene: Scene) -> float:
+    """Default VOF cell size: 2.5 x the scene's particle spacing (5 mm for the dam break's
+    dx = 2 mm). An interface is smeared over 2-3 cells in VOF and over a kernel support
+    (2 h = 2.6 dx) in SPH, so the two resolve a free surface similarly."""
+    return CELL_OVER_DX * scene.numerics.dx
+
+
+def write_foam_file(path: Path, data: dict, field: bool = False, class_: str | None = None) -> None:
+    """Write one OpenFOAM file from Python data with foamlib."""
+    from foamlib import DimensionSet, FoamFieldFile, FoamFile
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        path.unlink()
+    if field:
+        f = FoamFieldFile(path)
+        with f:
+            f.dimensions = DimensionSet(*data["dimensions"])
+            f.internal_field = data["internalField"]
+            f.boundary_field = data["boundaryField"]
+        return
+    f = FoamFile(path)
+    with f:
+        for key, value in data.items():
+            if key == "dimensions":
+                value = DimensionSet(*value)
+            f[key] = value
+        if class_:
+            f.class_ = class_
+
+
+FIELD_FILES = ("0/alpha.water", "0/U", "0/p_rgh")
+CLASSES = {"constant/g": "uniformDimensionedVectorField"}
+
+
+def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
+    """Mesh the scene and write the interFoam case to ``out`` (atomically: a temporary folder
+    beside it, renamed when complete). Returns ``out``.
+
+    Raises :class:`foam_cases.FoamError` (OpenFOAM missing, a tool failed) or
+    :class:`foam_cases.MeshError` (the geometry cannot be meshed at this cell size).
+    """
+    if not v1912.installed():
+        raise FoamError(v1912.INSTALL_HINT)
+    out = Path(out)
+    cell = float(cell) if cell is not None else default_cell(scene)
+    st = build_staircase(scene, cell)
+    grid = st.grid
+    dz = min(grid.hx, grid.hy)
+    with atomic_folder(out) as tmp:
+        for sub in ("system", "constant", "0"):
+            (tmp / sub).mkdir()
+        # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution
+        write_foam_file(tmp / "system/controlDict",
+                        dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, dz)))
+        write_foam_file(tmp / "system/fvSchemes", dicts.fv_schemes())
+        write_foam_file(tmp / "system/fvSolution", dicts.fv_solution())
+        kinds = meshing.write_msh(st, tmp / "mesh.msh", dz)
+        meshing.to_foam(tmp, tmp / "mesh.msh", kinds)
+        check = meshing.check_mesh(tmp)
+        if not check["ok"] or check["directions"] != 2:
+            raise MeshError(f"checkMesh failed on the staircase mesh of {scene.name!r} "
+                            f"(cell {cell:g} m): {check['failed_checks'] or check}; see "
+                            "log.checkMesh in the case")
+        from .selfcheck import guard_orthogonal
+        guard_orthogonal(check["non_orthogonality_max"])
+
+        centres, volumes, patches = meshing.read_mesh_boxes(tmp)
+        i = np.clip(np.floor((centres[:, 0] - grid.x0) / grid.hx).astype(int), 0, grid.nx - 1)
+        j = np.clip(np.floor((centres[:, 1] - grid.y0) / grid.hy).astype(int), 0, grid.ny - 1)
+        alpha_grid = np.zeros((grid.ny, grid.nx))
+        U_grid = np.zeros((grid.ny, grid.nx, 3))
+        for region in scene.geometry.water:
+            frac = cell_fractions(region.polygon, grid, st.keep)
+            alpha_grid += frac
+            U_grid[..., 0] += frac * region.velocity[0]
+            U_grid[..., 1] += frac * region.velocity[1]
+        alpha_grid = np.clip(alpha_grid, 0.0, 1.0)
+        alpha = alpha_grid[j, i]
+        U = U_grid[j, i]
+
+        inlet_values, inlet_levels = {}, {}
+        for name, kind in kinds.items():
+            if kind == "inlet":
+                fc, owners = patches[name]
+                face_h = grid.hy if np.ptp(fc[:, 0]) < 1e-12 else grid.hx
+                a_f, p_f, eta = dicts.inlet_face_values(scene, fc, alpha[owners], face_h)
+                inlet_values[name] = (a_f, p_f)
+                inlet_levels[name] = eta
+
+        files = dicts.case_files(scene, grid, dz, cell, kinds, alpha, U, inlet_values)
+        for rel, data in files.items():
+            if rel.startswith("system/"):
+                continue   # already written
+            write_foam_file(tmp / rel, data, field=rel in FIELD_FILES, class_=CLASSES.get(rel))
+        (tmp / "case.foam").write_text("")
+
+        exact_area = sum(geo.polygon_area(w.polygon) for w in scene.geometry.water)
+        water_mesh = float(np.sum(alpha * volumes))
+        info = {
+            "scene": scene.name, "scene_hash": scene_hash(scene),
+            "cell": cell, "hx": grid.hx, "hy": grid.hy, "dz": dz, "nx": grid.nx, "ny": grid.ny,
+            "cells": int(len(volumes)), "background_cells": grid.nx * grid.ny,
+            "removed_cells": int(grid.nx * grid.ny - st.n_cells),
+            "rectangles": len(st.rects), "patches": kinds,
+            "non_orthogonality_max": check["non_orthogonality_max"],
+            "water_volume_exact": exact_area * dz,
+            "water_volume_mesh": water_mesh,
+            "water_volume_error": water_mesh / (exact_area * dz) - 1.0,
+            "inlet_levels": inlet_levels,
+            "openfoam": v1912.version(), "code_version": code_version(),
+        }
+        write_json(tmp / "sphvof.json", info)
+        write_json(tmp / "scene.json", scene_to_dict(scene))
+    return out
+
+
+def load_case_scene(case: Path) -> Scene:
+    """The scene stored in a case written by :func:`write_case`."""
+    from scenes import scene_from_dict
+    import json
+    data = json.loads((Path(case) / "scene.json").read_text())
+    preset = data.pop("preset", "")
+    # scene_to_dict writes a wall's default thickness 0.0, which the loader's range (0, inf]
+    # rejects on the way back: drop it (the default) so the round trip works
+    for wall in data.get("geometry", {}).get("walls", []):
+        if wall.get("thickness") == 0.0:
+            wall.pop("thickness")
+    return scene_from_dict(data, preset)
+
+
+def case_info(case: Path) -> dict:
+    import json
+    p = Path(case) / "sphvof.json"
+    return json.loads(p.read_text()) if p.exists() else {}
+

@@ -1,0 +1,273 @@
+"""One pure function per OpenFOAM file, returning Python data that foamlib writes.
+
+Nothing here touches the disk. Values are SI. Multi-word entries (``Gauss linear``) are tuples
+of words; lists are Python lists; sub-dictionaries are dicts. The solver presets follow the
+v1912 ``damBreak`` tutorial (laminar interFoam, MULES with semi-implicit correction).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scenes.model import Scene
+
+from . import v1912
+from .staircase import FRONT_BACK, Grid
+
+FIELDS_SAMPLED = ["alpha.water", "p_rgh", "p", "U"]
+
+
+# ----------------------------------------------------------------------------------------------
+# system/
+# ----------------------------------------------------------------------------------------------
+def write_interval(scene: Scene) -> float:
+    """The field write interval: outputs.interval, or for an explicit list of outputs.times the
+    largest step that hits every listed time (the runner removes the unlisted ones)."""
+    o = scene.outputs
+    if o.times:
+        us = [round(t * 1e6) for t in o.times if t > 0]
+        step = 0
+        for u in us:
+            step = math.gcd(step, u)
+        return step * 1e-6 if step else scene.numerics.end_time
+    return o.interval if o.interval > 0 else scene.numerics.end_time
+
+
+def initial_dt(scene: Scene, cell: float) -> float:
+    """A safe first step: a tenth of cell / sqrt(2 g H), H the water's height; interFoam then
+    adapts dt to maxCo."""
+    ys = [p[1] for w in scene.geometry.water for p in w.polygon]
+    H = max(max(ys) - min(ys), cell)
+    g = math.hypot(*scene.fluid.g)
+    return float(f"{0.1 * cell / math.sqrt(2 * g * H):.3g}")
+
+
+def control_dict(scene: Scene, cell: float, functions: dict, max_co: float = 1.0,
+                 max_alpha_co: float = 1.0) -> dict:
+    return {
+        "application": v1912.SOLVER,
+        "startFrom": "startTime",
+        "startTime": 0,
+        "stopAt": "endTime",
+        "endTime": scene.numerics.end_time,
+        "deltaT": initial_dt(scene, cell),
+        "writeControl": "adjustableRunTime",
+        "writeInterval": write_interval(scene),
+        "purgeWrite": 0,
+        "writeFormat": "ascii",
+        "writePrecision": 8,
+        "writeCompression": False,
+        "timeFormat": "general",
+        "timePrecision": 6,
+        "runTimeModifiable": True,
+        "adjustTimeStep": True,
+        "maxCo": max_co,
+        "maxAlphaCo": max_alpha_co,
+        "maxDeltaT": 1.0,
+        "functions": functions,
+    }
+
+
+def fv_schemes() -> dict:
+    return {
+        "ddtSchemes": {"default": "Euler"},
+        "gradSchemes": {"default": ("Gauss", "linear")},
+        "divSchemes": {
+            "div(rhoPhi,U)": ("Gauss", "linearUpwind", "grad(U)"),
+            "div(phi,alpha)": ("Gauss", "vanLeer"),
+            "div(phirb,alpha)": ("Gauss", "linear"),
+            "div(((rho*nuEff)*dev2(T(grad(U)))))": ("Gauss", "linear"),
+            "default": "none",
+        },
+        "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+        "interpolationSchemes": {"default": "linear"},
+        "snGradSchemes": {"default": "corrected"},
+    }
+
+
+def fv_solution() -> dict:
+    p_rgh = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-7, "relTol": 0.05}
+    return {
+        "solvers": {
+            '"alpha.water.*"': {"nAlphaCorr": 2, "nAlphaSubCycles": 1, "cAlpha": 1,
+                                "MULESCorr": True, "nLimiterIter": 3, "solver": "smoothSolver",
+                                "smoother": "symGaussSeidel", "tolerance": 1e-8, "relTol": 0},
+            '"pcorr.*"': {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-5,
+                          "relTol": 0},
+            "p_rgh": p_rgh,
+            "p_rghFinal": {**p_rgh, "relTol": 0},
+            '"U.*"': {"solver": "smoothSolver", "smoother": "symGaussSeidel",
+                      "tolerance": 1e-6, "relTol": 0},
+        },
+        "PIMPLE": {"momentumPredictor": False, "nOuterCorrectors": 1, "nCorrectors": 3,
+                   "nNonOrthogonalCorrectors": 0},
+        "relaxationFactors": {"equations": {'".*"': 1}},
+    }
+
+
+def decompose_par_dict(n: int) -> dict:
+    """method simple (scotch and metis are stubs in this package), n x 1 x 1 slabs."""
+    return {"numberOfSubdomains": n, "method": "simple",
+            "simpleCoeffs": {"n": [n, 1, 1], "delta": 0.001}}
+
+
+# ----------------------------------------------------------------------------------------------
+# constant/
+# ----------------------------------------------------------------------------------------------
+SURFACE_TENSION = 0.07   # N/m, water-air; the scene contract has no surface tension yet
+
+
+def transport_properties(scene: Scene) -> dict:
+    f = scene.fluid
+    return {
+        "phases": ["water", "air"],
+        "water": {"transportModel": "Newtonian", "nu": f.nu, "rho": f.rho0},
+        "air": {"transportModel": "Newtonian", "nu": f.air_nu, "rho": f.air_rho0},
+        "sigma": SURFACE_TENSION,
+    }
+
+
+def turbulence_properties() -> dict:
+    return {"simulationType": "laminar"}
+
+
+def gravity(scene: Scene) -> dict:
+    gx, gy = scene.fluid.g
+    return {"dimensions": [0, 1, -2, 0, 0, 0, 0], "value": [gx, gy, 0.0]}
+
+
+# ----------------------------------------------------------------------------------------------
+# function objects from the scene's outputs
+# ----------------------------------------------------------------------------------------------
+def _rows_in(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    return centres[(centres >= lo - 1e-12) & (centres <= hi + 1e-12)]
+
+
+def function_objects(scene: Scene, grid: Grid, dz: float) -> dict:
+    """Water-volume integral every step; the sections (vertical lines through the cell-centre
+    rows, cell values) and the fronts' rows (horizontal lines through the cell centres of each
+    row in the band) as uniform line sets; the probes. Sets and probes write every
+    outputs.sample_interval."""
+    o, z = scene.outputs, 0.5 * dz
+    every = {"writeControl": "adjustableRunTime", "writeInterval": o.sample_interval}
+    fos: dict = {
+        "waterVolume": {"type": "volFieldValue", "libs": v1912.FIELD_FO_LIBS,
+                        "fields": ["alpha.water"], "operation": "volIntegrate",
+                        "regionType": "all", "writeFields": False, "log": False,
+                        "writeControl": "timeStep", "writeInterval": 1},
+    }
+    sets = {}
+    y_top = grid.y0 + grid.ny * grid.hy
+    for sec in o.sections:
+        ys = _rows_in(grid.yc, grid.y0 if sec.y_min is None else sec.y_min,
+                      y_top if sec.y_max is None else sec.y_max)
+        if len(ys) == 0:
+            continue
+        sets[section_set_name(sec.name)] = {
+            "type": v1912.LINE_SET_TYPE, "axis": "y", "start": [sec.x, float(ys[0]), z],
+            "end": [sec.x, float(ys[-1]), z], "nPoints": int(len(ys))}
+    for fr in o.fronts:
+        for k, y in enumerate(_rows_in(grid.yc, fr.y_min, fr.y_max)):
+            sets[front_set_name(fr.name, k)] = {
+                "type": v1912.LINE_SET_TYPE, "axis": "x", "start": [float(grid.xc[0]), float(y), z],
+                "end": [float(grid.xc[-1]), float(y), z], "nPoints": int(grid.nx)}
+    if sets:
+        fos["lines"] = {"type": "sets", "libs": v1912.SAMPLING_LIBS,
+                        "interpolationScheme": "cell", "setFormat": v1912.SET_WRITE_FORMAT,
+                        "fields": FIELDS_SAMPLED,
+                        "sets": list(sets.items()),   # v1912 reads a list of (name, dict)
+                        **every}
+    if o.probes:
+        fos["probes"] = {"type": "probes", "libs": v1912.SAMPLING_LIBS,
+                         "fields": FIELDS_SAMPLED,
+                         "probeLocations": [[p.point[0], p.point[1], z] for p in o.probes],
+                         **every}
+    return fos
+
+
+def section_set_name(name: str) -> str:
+    from .staircase import patch_name
+    return "section_" + patch_name(name)
+
+
+def front_set_name(name: str, row: int) -> str:
+    from .staircase import patch_name
+    return f"front_{patch_name(name)}_row{row}"
+
+
+# ----------------------------------------------------------------------------------------------
+# 0/ fields
+# ----------------------------------------------------------------------------------------------
+def boundary_conditions(kinds: dict[str, str], inlet_values: dict | None = None) -> dict:
+    """{field: {patch: bc}} for U, p_rgh and alpha.water from each patch's role."""
+    out = {"U": {}, "p_rgh": {}, "alpha.water": {}}
+    inlet_values = inlet_values or {}
+    for patch, kind in kinds.items():
+        if kind == "empty" or patch == FRONT_BACK:
+            bcs = v1912.bc_empty()
+        elif kind == "wall":
+            bcs = v1912.bc_wall()
+        elif kind == "atmosphere":
+            bcs = v1912.bc_atmosphere()
+        elif kind == "outlet":
+            bcs = v1912.bc_outlet()
+        elif kind == "inlet":
+            alpha_f, prgh_f = inlet_values[patch]
+            bcs = v1912.bc_inlet(alpha_f, prgh_f)
+        else:
+            raise ValueError(f"unknown patch kind {kind!r} for patch {patch!r}")
+        for fld, bc in bcs.items():
+            out[fld][patch] = bc
+    return out
+
+
+def field_alpha(alpha: np.ndarray, bcs: dict) -> dict:
+    return {"dimensions": [0, 0, 0, 0, 0, 0, 0], "internalField": np.asarray(alpha, float),
+            "boundaryField": bcs["alpha.water"]}
+
+
+def field_U(U: np.ndarray, bcs: dict) -> dict:
+    U = np.asarray(U, float)
+    internal = [0.0, 0.0, 0.0] if not U.any() else U
+    return {"dimensions": [0, 1, -1, 0, 0, 0, 0], "internalField": internal,
+            "boundaryField": bcs["U"]}
+
+
+def field_p_rgh(bcs: dict) -> dict:
+    return {"dimensions": [1, -1, -2, 0, 0, 0, 0], "internalField": 0.0,
+            "boundaryField": bcs["p_rgh"]}
+
+
+def inlet_face_values(scene: Scene, face_centres: np.ndarray, face_alpha: np.ndarray,
+                      face_height: float):
+    """Constant-head inlet at the initial level: alpha from the adjacent cells; the level eta is
+    the bottom of the inlet plus the water depth sum(alpha) * face height; p_rgh = p + rho g y
+    with p hydrostatic below eta and 0 above (hRef = 0)."""
+    g = math.hypot(*scene.fluid.g)
+    f = scene.fluid
+    y = face_centres[:, 1]
+    eta = float((y.min() - face_height / 2) + face_alpha.sum() * face_height)
+    rho = face_alpha * f.rho0 + (1 - face_alpha) * f.air_rho0
+    p = np.where(y < eta, f.rho0 * g * (eta - y), 0.0)
+    return np.asarray(face_alpha, float), p + rho * g * y, eta
+
+
+# ----------------------------------------------------------------------------------------------
+# the whole case as data: {relative path: (foamlib kind, data)}
+# ----------------------------------------------------------------------------------------------
+def case_files(scene: Scene, grid: Grid, dz: float, cell: float, kinds: dict, alpha, U,
+               inlet_values: dict | None = None) -> dict[str, dict]:
+    bcs = boundary_conditions(kinds, inlet_values)
+    return {
+        "system/controlDict": control_dict(scene, cell, function_objects(scene, grid, dz)),
+        "system/fvSchemes": fv_schemes(),
+        "system/fvSolution": fv_solution(),
+        "constant/transportProperties": transport_properties(scene),
+        f"constant/{v1912.TURBULENCE_FILE}": turbulence_properties(),
+        "constant/g": gravity(scene),
+        "0/alpha.water": field_alpha(alpha, bcs),
+        "0/U": field_U(U, bcs),
+        "0/p_rgh": field_p_rgh(bcs),
+    }
+

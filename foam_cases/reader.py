@@ -1,0 +1,196 @@
+"""Read interFoam results as numpy arrays (foamlib), or as VTK (foamToVTK / pyvista).
+
+Definitions shared with the SPH side:
+
+- front at time t = the largest x of cells with alpha.water >= 0.5 whose centre lies in the
+  scene's ``outputs.fronts[0]`` band [y_min, y_max];
+- height (wetted depth) at a section = the integral of alpha.water dy along x = section.x
+  (cell values, so the integral is sum(alpha) * cell height); the column height uses the
+  section named ``column`` (else the first section).
+
+Both come from the ``lines`` function object (written every ``outputs.sample_interval``) when it
+exists, else from the field files at the output times.
+"""
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from . import v1912
+from .dictionaries import front_set_name, section_set_name
+from .errors import FoamError
+
+
+def _is_time(name: str) -> bool:
+    try:
+        float(name)
+        return True
+    except ValueError:
+        return False
+
+
+def output_times(case: Path) -> list[float]:
+    """Times with written fields (alpha.water present), ascending, 0 included."""
+    case = Path(case)
+    return sorted(float(p.name) for p in case.iterdir()
+                  if p.is_dir() and _is_time(p.name) and (p / "alpha.water").exists())
+
+
+def _time_dir(case: Path, t: float) -> Path:
+    for p in Path(case).iterdir():
+        if p.is_dir() and _is_time(p.name) and abs(float(p.name) - t) < 1e-9:
+            return p
+    raise FoamError(f"no time directory {t:g} in {case}; available: {output_times(case)}")
+
+
+@lru_cache(maxsize=8)
+def _mesh(case: str, stamp: float):
+    from .mesh import read_mesh_boxes
+    centres, volumes, _ = read_mesh_boxes(Path(case))
+    return centres, volumes
+
+
+def mesh_arrays(case: Path):
+    case = Path(case).resolve()
+    stamp = (case / "constant/polyMesh/points").stat().st_mtime
+    return _mesh(str(case), stamp)
+
+
+def read_fields(case: Path, time: float) -> dict[str, np.ndarray]:
+    """Fields at ``time``: 'C' (n, 3) cell centres [m], 'V' (n,) cell volumes [m^3],
+    'alpha.water' (n,), 'U' (n, 3) [m/s], 'p_rgh' and 'p' (n,) [Pa] (p where written)."""
+    from foamlib import FoamFieldFile
+    centres, volumes = mesh_arrays(case)
+    n = len(volumes)
+    d = _time_dir(case, time)
+    out = {"C": centres, "V": volumes, "time": np.float64(time)}
+    for name, shape in (("alpha.water", (n,)), ("U", (n, 3)), ("p_rgh", (n,)), ("p", (n,))):
+        path = d / name
+        if not path.exists():
+            continue
+        val = np.asarray(FoamFieldFile(path).internal_field, dtype=float)
+        out[name] = np.broadcast_to(val, shape).copy() if val.shape != shape else val
+    return out
+
+
+def water_volume(case: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(t, volume of water [m^3]) from the waterVolume function object, every step."""
+    files = sorted((Path(case) / "postProcessing" / "waterVolume").glob("*/volFieldValue*.dat"))
+    if not files:
+        raise FileNotFoundError(f"no waterVolume output in {case}/postProcessing")
+    rows = []
+    for f in files:
+        for line in f.read_text().splitlines():
+            if line.strip() and not line.startswith("#"):
+                rows.append([float(v) for v in line.split()[:2]])
+    arr = np.array(sorted(rows))
+    return arr[:, 0], arr[:, 1]
+
+
+def _sampled(case: Path) -> dict[float, Path]:
+    base = Path(case) / "postProcessing" / "lines"
+    if not base.is_dir():
+        return {}
+    return {float(p.name): p for p in base.iterdir() if p.is_dir() and _is_time(p.name)}
+
+
+def _read_set(folder: Path, set_name: str, axis: int):
+    """(coordinate along the line, alpha) of one raw scalar set file, or None."""
+    files = [f for f in folder.glob(f"{set_name}_*.xy") if "alpha.water" in f.name]
+    if not files:
+        return None
+    f = files[0]
+    fields = f.stem[len(set_name) + 1:].split("_")
+    data = np.loadtxt(f, ndmin=2)
+    if data.size == 0:
+        return None
+    k = fields.index("alpha.water")
+    return data[:, 0], data[:, 1 + k]
+
+
+def front_and_height(case: Path, scene=None) -> dict:
+    """{'t', 'front', 'height', 'heights': {section: array}} as numpy arrays [s, m]."""
+    from .case import case_info, load_case_scene
+    case = Path(case)
+    scene = scene or load_case_scene(case)
+    info = case_info(case)
+    hy = info.get("hy")
+    o = scene.outputs
+    column = next((s for s in o.sections if s.name == "column"), o.sections[0] if o.sections else None)
+    sampled = _sampled(case)
+    front_rows = 0
+    if sampled:
+        first = sampled[min(sampled)]
+        front_rows = len(list(first.glob(f"{front_set_name(o.fronts[0].name, 0)[:-1]}*alpha*"))) \
+            if o.fronts else 0
+    if sampled and hy:
+        ts = np.array(sorted(sampled))
+        fronts, heights = [], {s.name: [] for s in o.sections}
+        for t in ts:
+            folder = sampled[t]
+            if o.fronts:
+                best = np.nan
+                for k in range(front_rows):
+                    res = _read_set(folder, front_set_name(o.fronts[0].name, k), 0)
+                    if res is not None and (res[1] >= 0.5).any():
+                        x = float(res[0][res[1] >= 0.5].max())
+                        best = x if np.isnan(best) else max(best, x)
+                fronts.append(best)
+            for s in o.sections:
+                res = _read_set(folder, section_set_name(s.name), 1)
+                heights[s.name].append(float(res[1].sum() * hy) if res is not None else np.nan)
+        t_out = ts
+    else:
+        t_out = np.array(output_times(case))
+        fronts, heights = [], {s.name: [] for s in o.sections}
+        for t in t_out:
+            f = read_fields(case, t)
+            C, a = f["C"], f["alpha.water"]
+            if o.fronts:
+                fr = o.fronts[0]
+                band = (C[:, 1] >= fr.y_min) & (C[:, 1] <= fr.y_max) & (a >= 0.5)
+                fronts.append(float(C[band, 0].max()) if band.any() else np.nan)
+            for s in o.sections:
+                heights[s.name].append(_column_integral(C, a, f["V"], s.x))
+    h = {k: np.asarray(v, float) for k, v in heights.items()}
+    return {"t": np.asarray(t_out, float), "front": np.asarray(fronts, float),
+            "height": h[column.name] if column is not None else np.full(len(t_out), np.nan),
+            "heights": h}
+
+
+def _column_integral(C, alpha, V, x) -> float:
+    """Integral of alpha dy along x = const over cells whose x-extent contains x (boxes)."""
+    # cell x-extent from its volume and the grid of centres: find the column of cells nearest
+    xs = np.unique(np.round(C[:, 0], 12))
+    col = xs[np.argmin(np.abs(xs - x))]
+    sel = np.abs(C[:, 0] - col) < 1e-9
+    ys = np.sort(np.unique(np.round(C[sel, 1], 12)))
+    hy = float(np.min(np.diff(ys))) if len(ys) > 1 else 0.0
+    return float(alpha[sel].sum() * hy)
+
+
+def to_vtk(case: Path, times: list[float] | None = None) -> Path:
+    """Convert the case with foamToVTK; returns the VTK folder."""
+    args = ["foamToVTK"]
+    if times:
+        args += ["-time", ",".join(f"{t:g}" for t in times)]
+    v1912.tool(Path(case), *args, log="log.foamToVTK")
+    return Path(case) / "VTK"
+
+
+def pyvista_reader(case: Path):
+    """pyvista's OpenFOAM reader on the case (``case.foam``), cell data on."""
+    import pyvista as pv
+    foam = Path(case) / "case.foam"
+    if not foam.exists():
+        foam.write_text("")
+    reader = pv.OpenFOAMReader(str(foam))
+    reader.enable_all_cell_arrays()
+    return reader
+
+
+def read_meta(case: Path) -> dict:
+    return json.loads((Path(case) / "meta.json").read_text())
