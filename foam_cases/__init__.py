@@ -9,9 +9,9 @@ Public interface (used by the command line and by compare):
 """
 from .case import default_cell, write_case
 from .errors import FoamError, MeshError
-from .reader import front_and_height, output_times, read_fields, to_vtk, water_volume
+from .reader import front_and_height, output_times, read_fields, to_vtk, water_balance, water_volume
 from .runner import run_case
 from .selfcheck import doctor
 
 __all__ = ["FoamError", "MeshError", "default_cell", "doctor", "front_and_height",
-           "output_times", "read_fields", "run_case", "to_vtk", "water_volume", "write_case"]
+           "output_times", "read_fields", "run_case", "to_vtk", "water_balance", "water_volume", "write_case"]

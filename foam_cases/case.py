@@ -67,7 +67,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
     """
     if not v1912.installed():
         raise FoamError(v1912.INSTALL_HINT)
-    out = Path(out)
+    out = Path(out).resolve()
     cell = float(cell) if cell is not None else default_cell(scene)
     st = build_staircase(scene, cell)
     grid = st.grid
@@ -76,7 +76,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
         for sub in ("system", "constant", "0"):
             (tmp / sub).mkdir()
         # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution
-        write_foam_file(tmp / "system/controlDict",
+        write_foam_file(tmp / "system/controlDict",   # replaced below, with the patches
                         dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, dz)))
         write_foam_file(tmp / "system/fvSchemes", dicts.fv_schemes())
         write_foam_file(tmp / "system/fvSolution", dicts.fv_solution())
@@ -115,7 +115,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
 
         files = dicts.case_files(scene, grid, dz, cell, kinds, alpha, U, inlet_values)
         for rel, data in files.items():
-            if rel.startswith("system/"):
+            if rel in ("system/fvSchemes", "system/fvSolution"):
                 continue   # already written
             write_foam_file(tmp / rel, data, field=rel in FIELD_FILES, class_=CLASSES.get(rel))
         (tmp / "case.foam").write_text("")

@@ -144,7 +144,7 @@ def _rows_in(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return centres[(centres >= lo - 1e-12) & (centres <= hi + 1e-12)]
 
 
-def function_objects(scene: Scene, grid: Grid, dz: float) -> dict:
+def function_objects(scene: Scene, grid: Grid, dz: float, open_patches: tuple[str, ...] = ()) -> dict:
     """Water-volume integral every step; the sections (vertical lines through the cell-centre
     rows, cell values) and the fronts' rows (horizontal lines through the cell centres of each
     row in the band) as uniform line sets; the probes. Sets and probes write every
@@ -157,6 +157,12 @@ def function_objects(scene: Scene, grid: Grid, dz: float) -> dict:
                         "regionType": "all", "writeFields": False, "log": False,
                         "writeControl": "timeStep", "writeInterval": 1},
     }
+    for patch in open_patches:
+        fos[outflow_name(patch)] = {
+            "type": "surfaceFieldValue", "libs": v1912.FIELD_FO_LIBS, "regionType": "patch",
+            "name": patch, "operation": "weightedSum", "weightField": "alpha.water",
+            "fields": ["phi"], "writeFields": False, "log": False,
+            "writeControl": "timeStep", "writeInterval": 1}
     sets = {}
     y_top = grid.y0 + grid.ny * grid.hy
     for sec in o.sections:
@@ -184,6 +190,10 @@ def function_objects(scene: Scene, grid: Grid, dz: float) -> dict:
                          "probeLocations": [[p.point[0], p.point[1], z] for p in o.probes],
                          **every}
     return fos
+
+
+def outflow_name(patch: str) -> str:
+    return "waterOutflow_" + patch
 
 
 def section_set_name(name: str) -> str:
@@ -256,11 +266,16 @@ def inlet_face_values(scene: Scene, face_centres: np.ndarray, face_alpha: np.nda
 # ----------------------------------------------------------------------------------------------
 # the whole case as data: {relative path: (foamlib kind, data)}
 # ----------------------------------------------------------------------------------------------
+def open_patches(kinds: dict[str, str]) -> tuple[str, ...]:
+    return tuple(p for p, k in kinds.items() if k in ("atmosphere", "outlet", "inlet"))
+
+
 def case_files(scene: Scene, grid: Grid, dz: float, cell: float, kinds: dict, alpha, U,
                inlet_values: dict | None = None) -> dict[str, dict]:
     bcs = boundary_conditions(kinds, inlet_values)
     return {
-        "system/controlDict": control_dict(scene, cell, function_objects(scene, grid, dz)),
+        "system/controlDict": control_dict(scene, cell, function_objects(
+            scene, grid, dz, open_patches(kinds))),
         "system/fvSchemes": fv_schemes(),
         "system/fvSolution": fv_solution(),
         "constant/transportProperties": transport_properties(scene),

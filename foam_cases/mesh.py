@@ -127,7 +127,7 @@ PATCH_TYPES = {"wall": "wall", "empty": "empty", "atmosphere": "patch", "outlet"
 
 def to_foam(case: Path, msh: Path, kinds: dict[str, str]) -> None:
     """gmshToFoam, then retype the patches (wall / patch / empty)."""
-    v1912.tool(case, "gmshToFoam", str(msh), log="log.gmshToFoam")
+    v1912.tool(case, "gmshToFoam", str(Path(msh).resolve()), log="log.gmshToFoam")
     boundary = case / "constant" / "polyMesh" / "boundary"
     set_patch_types(boundary, {name: PATCH_TYPES[k] for name, k in kinds.items()})
 

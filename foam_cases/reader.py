@@ -90,6 +90,38 @@ def water_volume(case: Path) -> tuple[np.ndarray, np.ndarray]:
     return arr[:, 0], arr[:, 1]
 
 
+def water_outflow(case: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(t, cumulative water volume that left through the open patches [m^3]): each step's
+    flux sum(alpha.water phi) times that step's dt, summed over the patches."""
+    base = Path(case) / "postProcessing"
+    total: dict[float, float] = {}
+    for f in sorted(base.glob("waterOutflow_*/*/surfaceFieldValue*.dat")):
+        for line in f.read_text().splitlines():
+            if line.strip() and not line.startswith("#"):
+                t, q = (float(v) for v in line.split()[:2])
+                total[t] = total.get(t, 0.0) + q
+    if not total:
+        return np.zeros(0), np.zeros(0)
+    t = np.array(sorted(total))
+    q = np.array([total[x] for x in t])
+    dt = np.diff(np.concatenate([[0.0], t]))
+    return t, np.cumsum(q * dt)
+
+
+def water_balance(case: Path) -> dict:
+    """Water volume in the domain, and the volume balance with what left through open
+    patches: drift = V(end)/V(0) - 1, balance_drift = (V(end) + out(end))/V(0) - 1."""
+    t, vol = water_volume(case)
+    t_o, out = water_outflow(case)
+    out_at = np.interp(t, t_o, out) if len(t_o) else np.zeros_like(t)
+    v0 = float(vol[0])
+    bal = (vol + out_at) / v0 - 1.0
+    return {"initial": v0, "final": float(vol[-1]), "drift": float(vol[-1] / v0 - 1.0),
+            "max_abs_drift": float(np.abs(vol / v0 - 1.0).max()),
+            "left_through_open_patches": float(out_at[-1]),
+            "balance_drift": float(bal[-1]), "max_abs_balance_drift": float(np.abs(bal).max())}
+
+
 def _sampled(case: Path) -> dict[float, Path]:
     base = Path(case) / "postProcessing" / "lines"
     if not base.is_dir():

@@ -194,7 +194,7 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
     if scene is not None:
         _prune_unlisted_times(case, scene.outputs.times)
 
-    from .reader import water_volume
+    from .reader import water_balance
     meta = {
         "solver": "foam", "application": v1912.SOLVER, "case": str(case),
         "scene": scene_to_dict(scene) if scene is not None else None,
@@ -208,10 +208,7 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
         "water_volume_mesh": info.get("water_volume_mesh"),
     }
     try:
-        t, vol = water_volume(case)
-        meta["water_volume"] = {"initial": float(vol[0]), "final": float(vol[-1]),
-                                "drift": float(vol[-1] / vol[0] - 1.0),
-                                "max_abs_drift": float(abs(vol / vol[0] - 1.0).max())}
+        meta["water_volume"] = water_balance(case)
     except (OSError, ValueError, IndexError):
         meta["water_volume"] = None
     if scene is not None and scene.reference is not None \
