@@ -13,5 +13,11 @@ from .reader import front_and_height, output_times, read_fields, to_vtk, water_b
 from .runner import run_case
 from .selfcheck import doctor
 
-__all__ = ["FoamError", "MeshError", "default_cell", "doctor", "front_and_height",
+
+def is_case(path) -> bool:
+    """True for an OpenFOAM case directory (``sphvof foam run CASE|SCENE`` tells them apart)."""
+    from pathlib import Path
+    return (Path(path) / "system" / "controlDict").is_file()
+
+__all__ = ["FoamError", "MeshError", "default_cell", "doctor", "front_and_height", "is_case",
            "output_times", "read_fields", "run_case", "to_vtk", "water_balance", "water_volume", "write_case"]

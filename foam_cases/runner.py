@@ -187,7 +187,8 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
         raise FoamError(f"interFoam stopped at t = {watch.t:.6g} s before endTime {end_time:g} s "
                         f"without an error in {log}; the last lines:\n{watch.relevant()}")
     if np > 1:
-        v1912.tool(case, "reconstructPar", log="log.reconstructPar")
+        if any(_is_time(p.name) and float(p.name) > 0 for p in (case / "processor0").iterdir()):
+            v1912.tool(case, "reconstructPar", log="log.reconstructPar")
         for p in case.glob("processor*"):
             shutil.rmtree(p)
     wall = time.perf_counter() - t0

@@ -1,0 +1,169 @@
+"""Real OpenFOAM: meshes through checkMesh, the self-check, a short coarse dam break, inlets and
+outlets, MPI, failure detection, clear errors. Marked ``foam``; CI installs OpenFOAM
+(scripts/install.sh), so these fail loudly, not skip, where it is missing."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from scenes import load_scene
+
+import foam_cases as fc
+from foam_cases import mesh as meshing
+from foam_cases.runner import LogWatch
+from foam_cases.selfcheck import guard_orthogonal, potential_flow_test, reconstruct_ok
+from test_foam_staircase import BAFFLE_TOML, SLOPED_TOML
+
+pytestmark = pytest.mark.foam
+
+
+@pytest.fixture(scope="module")
+def sloped(tmp_path_factory):
+    p = tmp_path_factory.mktemp("scenes") / "sloped_arc.toml"
+    p.write_text(SLOPED_TOML)
+    return load_scene(p)
+
+
+@pytest.fixture(scope="module")
+def sloped_case(sloped, tmp_path_factory):
+    return fc.write_case(sloped, tmp_path_factory.mktemp("cases") / "sloped", cell=0.02)
+
+
+@pytest.fixture(scope="module")
+def dam_case(tmp_path_factory):
+    """The dam break at 1 cm cells for 0.2 s (about 5 s on one core)."""
+    scene = load_scene("dam_break", overrides=["numerics.end_time=0.2"])
+    case = fc.write_case(scene, tmp_path_factory.mktemp("cases") / "dam", cell=0.01)
+    meta = fc.run_case(case, quiet=True)
+    return scene, case, meta
+
+
+def test_self_check_detects_reconstruct():
+    assert potential_flow_test(jitter=0.0)["ok"]         # orthogonal: exact
+    res = reconstruct_ok()                                # jittered: broken in Debian's v1912
+    assert res["non_orthogonality_max"] > 5
+    if res["ok"]:
+        guard_orthogonal(10.0)                            # a correct OpenFOAM: allowed
+    else:
+        with pytest.raises(fc.FoamError, match="refusing a non-orthogonal mesh"):
+            guard_orthogonal(10.0)
+    guard_orthogonal(0.0)                                 # orthogonal: always allowed
+
+
+def test_staircase_mesh_passes_checkmesh_and_is_orthogonal(sloped_case):
+    check = meshing.check_mesh(sloped_case)
+    assert check["ok"], check
+    assert check["non_orthogonality_max"] == 0.0
+    assert check["directions"] == 2
+    info = json.loads((sloped_case / "sphvof.json").read_text())
+    assert info["cells"] == check["cells"] == info["background_cells"] - info["removed_cells"]
+    from foamlib import FoamFile
+    types = {name: d["type"] for name, d in FoamFile(sloped_case / "constant/polyMesh/boundary")[None]}
+    assert types == {"frontAndBack": "empty", "bed": "wall", "gate": "wall", "atmosphere": "patch",
+                     "outflow": "patch", "inflow": "patch"}
+    # the reservoir sits on cell faces: its cell fractions hold its exact volume
+    assert abs(info["water_volume_error"]) < 1e-9
+    assert info["inlet_levels"]["inflow"] == pytest.approx(0.3)
+    c, v, _ = meshing.read_mesh_boxes(sloped_case)
+    assert np.allclose(v, 0.02 ** 3)
+
+
+def test_inlet_outlet_case_runs(sloped_case):
+    meta = fc.run_case(sloped_case, quiet=True)
+    assert meta["end_time"] == pytest.approx(0.05) and meta["steps"] > 5
+    assert meta["water_volume"]["max_abs_balance_drift"] < 0.01
+
+
+def test_dam_break_front_advances_and_volume_is_conserved(dam_case):
+    scene, case, meta = dam_case
+    res = fc.front_and_height(case, scene)
+    assert res["t"][0] == pytest.approx(0.005) and res["t"][-1] == pytest.approx(0.2)
+    assert res["front"][0] < 0.16 and res["front"][-1] > 0.35     # released column surges
+    assert np.all(np.diff(res["front"]) > -0.011)                 # never recedes (1 cell)
+    assert res["height"][-1] < 0.8 * 0.292
+    assert abs(meta["water_volume"]["drift"]) < 0.005
+    assert abs(meta["water_volume"]["balance_drift"]) < 0.005
+    for key in ("scene", "cells", "steps", "wall_time_s", "openfoam", "code_version"):
+        assert meta[key], key
+    assert meta["cells"] == 58 * 60 and meta["openfoam"].startswith("v1912")
+    assert json.loads((case / "meta.json").read_text())["steps"] == meta["steps"]
+    for f in ("front.csv", "height.csv", "martin_moyce.png"):
+        assert (case / "comparison" / f).stat().st_size > 0
+    assert set(meta["martin_moyce"]["front_deviation"]) == {"T=1", "T=2"}
+
+
+def test_reader_arrays_and_vtk(dam_case):
+    scene, case, _ = dam_case
+    times = fc.output_times(case)
+    assert times == pytest.approx([0, 0.05, 0.1, 0.15, 0.2])
+    f = fc.read_fields(case, 0.2)
+    n = 58 * 60
+    assert f["C"].shape == (n, 3) and f["V"].shape == (n,) and f["U"].shape == (n, 3)
+    assert f["alpha.water"].shape == f["p_rgh"].shape == f["p"].shape == (n,)
+    assert np.sum(f["alpha.water"] * f["V"]) == pytest.approx(0.146 * 0.292 * 0.01, rel=0.005)
+    f0 = fc.read_fields(case, 0)
+    assert np.sum(f0["alpha.water"] * f0["V"]) == pytest.approx(0.146 * 0.292 * 0.01, rel=1e-9)
+    vtk = fc.to_vtk(case, [0.2])
+    assert any(vtk.rglob("*.vt*"))
+
+
+def test_mpi_run_matches_serial_volume(tmp_path):
+    scene = load_scene("dam_break", overrides=["numerics.end_time=0.05"])
+    case = fc.write_case(scene, tmp_path / "mpi", cell=0.02)
+    meta = fc.run_case(case, np=2, quiet=True)
+    assert meta["np"] == 2 and meta["end_time"] == pytest.approx(0.05)
+    assert not list(case.glob("processor*"))
+    assert fc.output_times(case)[-1] == pytest.approx(0.05)
+    assert abs(meta["water_volume"]["drift"]) < 1e-3
+
+
+def test_fatal_error_is_reported(tmp_path):
+    from foamlib import FoamFile
+    scene = load_scene("dam_break", overrides=["numerics.end_time=0.05"])
+    case = fc.write_case(scene, tmp_path / "fatal", cell=0.02)
+    sol = FoamFile(case / "system/fvSolution")
+    with sol:
+        sol["solvers", "p_rgh", "solver"] = "noSuchSolver"
+    with pytest.raises(fc.FoamError) as err:
+        fc.run_case(case, quiet=True)
+    msg = str(err.value)
+    assert "interFoam failed" in msg and "relevant lines" in msg
+    assert "FOAM FATAL" in msg and "noSuchSolver" in msg
+
+
+def test_scene_that_cannot_be_meshed(tmp_path):
+    p = tmp_path / "closed_baffle.toml"
+    p.write_text(BAFFLE_TOML)
+    with pytest.raises(fc.MeshError, match="not connected by faces"):
+        fc.write_case(load_scene(p), tmp_path / "baffle", cell=0.02)
+    assert not (tmp_path / "baffle").exists()
+
+
+def test_run_case_on_a_non_case(tmp_path):
+    with pytest.raises(fc.FoamError, match="not an OpenFOAM case"):
+        fc.run_case(tmp_path)
+
+
+def test_doctor_lists_every_piece():
+    rows = fc.doctor()
+    pieces = {r[0]: r for r in rows}
+    for name in ("OpenFOAM", "OpenFOAM self-check", "gmsh", "MPI", "numba threads", "gmshToFoam"):
+        assert name in pieces and pieces[name][1], pieces.get(name)
+
+
+def test_log_watch_detects_failures():
+    w = LogWatch()
+    for line in ["Courant Number mean: 0.1 max: 0.5", "deltaT = 0.001", "Time = 0.01", ""]:
+        w.feed(line)
+    assert w.t == 0.01 and w.steps == 1 and w.co == 0.5 and w.failure is None
+    w.feed("Courant Number mean: 1e5 max: 3e20")
+    assert "Courant blow-up" in w.failure
+    w = LogWatch()
+    w.feed("smoothSolver:  Solving for alpha.water, Initial residual = nan, Final residual = nan")
+    assert "NaN" in w.failure
+    w = LogWatch()
+    w.feed("--> FOAM FATAL ERROR: ")
+    assert w.failure and "FOAM FATAL ERROR" in w.relevant()

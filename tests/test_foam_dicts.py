@@ -1,0 +1,149 @@
+"""The OpenFOAM dictionaries as data, and a few golden files (no OpenFOAM needed).
+
+Regenerate the golden files after an intended change with
+    SPHVOF_REGEN_GOLDEN=1 .venv/bin/python -m pytest tests/test_foam_dicts.py
+and review the diff under tests/golden/foam/.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from scenes import load_scene
+
+from foam_cases import dictionaries as d
+from foam_cases.case import default_cell, write_foam_file
+from foam_cases.staircase import make_grid
+
+GOLDEN = Path(__file__).parent / "golden" / "foam"
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_scene("dam_break")
+
+
+@pytest.fixture(scope="module")
+def grid(scene):
+    return make_grid(scene, default_cell(scene))
+
+
+def test_default_cell_is_2p5_dx(scene):
+    assert default_cell(scene) == pytest.approx(0.005)
+
+
+def test_control_dict(scene, grid):
+    c = d.control_dict(scene, 0.005, d.function_objects(scene, grid, 0.005, ("atmosphere",)))
+    assert c["application"] == "interFoam"
+    assert c["endTime"] == 1.0 and c["writeInterval"] == 0.05
+    assert c["writeControl"] == "adjustableRunTime"
+    assert c["adjustTimeStep"] is True and c["maxCo"] == 1.0 and c["maxAlphaCo"] == 1.0
+    assert 0 < c["deltaT"] < 1e-3
+    fos = c["functions"]
+    assert set(fos) == {"waterVolume", "waterOutflow_atmosphere", "lines", "probes"}
+    assert fos["waterVolume"]["operation"] == "volIntegrate"
+    assert fos["waterOutflow_atmosphere"]["weightField"] == "alpha.water"
+    sets = dict(fos["lines"]["sets"])
+    # the column section: one point per cell row at x = 0.004, cell values
+    col = sets["section_column"]
+    assert col["type"] == "uniform" and col["axis"] == "y" and col["nPoints"] == grid.ny
+    assert col["start"][0] == 0.004 and col["start"][1] == pytest.approx(grid.yc[0])
+    assert fos["lines"]["interpolationScheme"] == "cell"
+    # the surge band [0, 0.01] holds the two lowest rows of 5 mm cells
+    rows = [k for k in sets if k.startswith("front_surge_row")]
+    assert len(rows) == 2 and sets[rows[1]]["start"][1] == pytest.approx(0.0075)
+    assert fos["lines"]["writeInterval"] == scene.outputs.sample_interval
+    assert fos["probes"]["probeLocations"] == [[0.58, 0.016, 0.0025]]
+
+
+def test_write_interval_from_times(scene):
+    s = load_scene("dam_break", overrides=["outputs.times=[0.1, 0.25, 0.4]"])
+    assert d.write_interval(s) == pytest.approx(0.05)
+
+
+def test_transport_and_gravity(scene):
+    t = d.transport_properties(scene)
+    assert t["phases"] == ["water", "air"]
+    assert t["water"] == {"transportModel": "Newtonian", "nu": 1e-6, "rho": 1000.0}
+    assert t["air"]["rho"] == 1.0 and t["air"]["nu"] == 1.48e-5
+    assert d.gravity(scene)["value"] == [0.0, -9.81, 0.0]
+
+
+def test_solver_presets():
+    s = d.fv_solution()
+    assert s["PIMPLE"]["nCorrectors"] == 3 and s["PIMPLE"]["momentumPredictor"] is False
+    assert s["solvers"]["p_rghFinal"]["relTol"] == 0
+    assert s["solvers"]['"alpha.water.*"']["MULESCorr"] is True
+    sch = d.fv_schemes()
+    assert sch["divSchemes"]["div(phi,alpha)"] == ("Gauss", "vanLeer")
+    assert sch["divSchemes"]["default"] == "none"
+
+
+def test_boundary_conditions_by_kind():
+    kinds = {"frontAndBack": "empty", "tank": "wall", "atmosphere": "atmosphere",
+             "out": "outlet", "in": "inlet"}
+    bcs = d.boundary_conditions(kinds, {"in": (np.array([1.0, 0.0]), np.array([10.0, 0.1]))})
+    assert bcs["U"]["tank"] == {"type": "noSlip"}
+    assert bcs["p_rgh"]["tank"]["type"] == "fixedFluxPressure"
+    assert bcs["p_rgh"]["atmosphere"]["type"] == "totalPressure"
+    assert bcs["U"]["atmosphere"]["type"] == "pressureInletOutletVelocity"
+    assert bcs["alpha.water"]["atmosphere"]["type"] == "inletOutlet"
+    assert bcs["U"]["out"]["type"] == "inletOutlet"
+    assert bcs["alpha.water"]["in"]["type"] == "fixedValue"
+    assert all(bcs[f]["frontAndBack"]["type"] == "empty" for f in bcs)
+
+
+def test_inlet_face_values_are_hydrostatic(scene):
+    yc = np.array([0.025, 0.075, 0.125, 0.175])
+    fc = np.column_stack([np.zeros(4), yc, np.zeros(4)])
+    alpha, p_rgh, eta = d.inlet_face_values(scene, fc, np.array([1.0, 1.0, 0.5, 0.0]), 0.05)
+    assert eta == pytest.approx(0.125)
+    # p_rgh = rho g eta in the water: the same on every wet face
+    assert p_rgh[0] == pytest.approx(1000 * 9.81 * 0.125)
+    assert p_rgh[1] == pytest.approx(p_rgh[0])
+
+
+def _golden(name: str, text: str) -> None:
+    path = GOLDEN / name
+    if os.environ.get("SPHVOF_REGEN_GOLDEN") or not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    assert text == path.read_text(), f"{name} differs from {path}; see the module docstring"
+
+
+@pytest.mark.parametrize("name,make", [
+    ("fvSchemes", lambda s: d.fv_schemes()),
+    ("fvSolution", lambda s: d.fv_solution()),
+    ("transportProperties", d.transport_properties),
+    ("g", d.gravity),
+    ("controlDict", lambda s: d.control_dict(
+        s, 0.005, d.function_objects(s, make_grid(s, 0.005), 0.005, ("atmosphere",)))),
+])
+def test_golden_files(scene, tmp_path, name, make):
+    path = tmp_path / name
+    write_foam_file(path, make(scene))
+    _golden(name, path.read_text())
+
+
+def test_missing_openfoam_names_the_install_command(scene, tmp_path, monkeypatch):
+    import foam_cases as fc
+    from foam_cases import v1912
+    monkeypatch.setattr(v1912, "installed", lambda: False)
+    with pytest.raises(fc.FoamError, match="apt-get install -y openfoam"):
+        fc.write_case(scene, tmp_path / "c")
+    with pytest.raises(fc.FoamError, match="scripts/install.sh"):
+        fc.run_case(tmp_path)
+    rows = {name: (ok, detail) for name, ok, detail in fc.doctor()}
+    assert rows["OpenFOAM"][0] is False and "apt-get" in rows["OpenFOAM"][1]
+
+
+def test_is_case(tmp_path):
+    import foam_cases as fc
+    assert not fc.is_case(tmp_path)
+    (tmp_path / "system").mkdir()
+    (tmp_path / "system" / "controlDict").write_text("")
+    assert fc.is_case(tmp_path)
+    assert not fc.is_case("dam_break")
