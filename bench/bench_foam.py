@@ -37,6 +37,8 @@ def main(argv=None) -> int:
                "wall_time_s": meta["wall_time_s"], "np": args.np,
                "volume_drift": meta["water_volume"]["drift"],
                "volume_max_abs_drift": meta["water_volume"]["max_abs_drift"],
+               "volume_balance_drift": meta["water_volume"]["balance_drift"],
+               "left_through_top_m3": meta["water_volume"]["left_through_open_patches"],
                "front_deviation": mm.get("front_deviation"),
                "height_deviation": mm.get("height_deviation"),
                "height_max_abs_deviation_tau_le_3": mm.get("height_max_abs_deviation_tau_le_3"),

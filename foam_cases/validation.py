@@ -69,7 +69,7 @@ def _plot(path: Path, T, Z, tau, H, mm, scene) -> None:
     a.set_xlabel(r"$T = t\sqrt{2g/L}$")
     a.set_ylabel(r"$Z = z/L$")
     a.set_title("surge front")
-    a.set_xlim(0, max(4.0, float(np.nanmax(T)) if len(T) else 4.0))
+    a.set_xlim(0, 4.0)   # the surge reaches the far wall (Z = 4 in this tank) near T = 3.2
     a.legend()
     b.plot(tau, H, "-", label="interFoam (VOF)")
     b.plot(mm.tau_height, mm.H_height, "o", mfc="none", label="Martin & Moyce (1952)")
