@@ -14,10 +14,16 @@ from .runner import run_case
 from .selfcheck import doctor
 
 
+def run_scene(scene, out, cell: float | None = None, np: int = 1, quiet: bool = False) -> dict:
+    """Write the case of ``scene`` to ``out`` and run it (``sphvof run SCENE --solver foam``)."""
+    return run_case(write_case(scene, out, cell), np=np, quiet=quiet)
+
+
 def is_case(path) -> bool:
     """True for an OpenFOAM case directory (``sphvof foam run CASE|SCENE`` tells them apart)."""
     from pathlib import Path
     return (Path(path) / "system" / "controlDict").is_file()
 
 __all__ = ["FoamError", "MeshError", "default_cell", "doctor", "front_and_height", "is_case",
-           "output_times", "read_fields", "run_case", "to_vtk", "water_balance", "water_volume", "write_case"]
+           "output_times", "read_fields", "run_case", "run_scene", "to_vtk", "water_balance",
+           "water_volume", "write_case"]

@@ -167,3 +167,12 @@ def test_log_watch_detects_failures():
     w = LogWatch()
     w.feed("--> FOAM FATAL ERROR: ")
     assert w.failure and "FOAM FATAL ERROR" in w.relevant()
+
+
+def test_run_scene_writes_and_runs(tmp_path):
+    scene = load_scene("dam_break", overrides=["numerics.end_time=0.05"])
+    meta = fc.run_scene(scene, tmp_path / "rs", cell=0.02, quiet=True)
+    assert meta["end_time"] == pytest.approx(0.05)
+    assert (tmp_path / "rs" / "meta.json").exists() and fc.is_case(tmp_path / "rs")
+    reader = fc.reader.pyvista_reader(tmp_path / "rs")
+    assert 0.05 in [round(t, 6) for t in reader.time_values]
