@@ -1,0 +1,80 @@
+"""Reference data from ``../shared/data`` (each file cites its source in its ``#`` header).
+
+Martin & Moyce (1952), Phil. Trans. R. Soc. Lond. A 244(882):312-324, doi:10.1098/rsta.1952.0006:
+collapse of a column of width L and height n^2 L (n^2 = 2 here). The tables are dimensionless, so
+they apply to any L:
+
+- surge front  Z = z / L        against T   = t sqrt(2 g / L)    (Table 2)
+- column height H = eta / (2 L) against tau = t sqrt(g / L)      (Table 6)
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+FRONT_FILE = "martin_moyce_1952_n2_a2p25in_front_table2.csv"
+HEIGHT_FILE = "martin_moyce_1952_n2_a2p25in_height_table6.csv"
+
+
+def data_dir() -> Path:
+    """``$SPHVOF_DATA`` or the ``shared/data`` folder beside the repository."""
+    env = os.environ.get("SPHVOF_DATA")
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve().parent.parent
+    for cand in (here.parent / "shared" / "data", here / "shared" / "data"):
+        if cand.is_dir():
+            return cand
+    raise FileNotFoundError("reference data not found: set SPHVOF_DATA to the shared/data folder")
+
+
+def read_csv(name: str) -> tuple[list[str], np.ndarray, list[str]]:
+    """(column names, numeric table, '#' header lines) of a reference CSV."""
+    path = data_dir() / name
+    header, rows, cols = [], [], None
+    for line in path.read_text().splitlines():
+        if line.startswith("#"):
+            header.append(line[1:].strip())
+        elif cols is None:
+            cols = line.split(",")
+        elif line.strip():
+            rows.append([float(v) for v in line.split(",")])
+    return cols, np.array(rows), header
+
+
+@dataclass(frozen=True)
+class MartinMoyce:
+    """Martin & Moyce n^2 = 2 tables, dimensionless."""
+    T_front: np.ndarray   # t sqrt(2g/L)
+    Z_front: np.ndarray   # z / L
+    tau_height: np.ndarray  # t sqrt(g/L)
+    H_height: np.ndarray  # eta / (2L)
+    source: str = "Martin & Moyce (1952), Phil. Trans. R. Soc. A 244:312-324, doi:10.1098/rsta.1952.0006"
+
+    @staticmethod
+    def load() -> "MartinMoyce":
+        _, front, _ = read_csv(FRONT_FILE)
+        _, height, _ = read_csv(HEIGHT_FILE)
+        return MartinMoyce(front[:, 0], front[:, 1], height[:, 0], height[:, 1])
+
+
+def front_to_dimensionless(t: np.ndarray, z: np.ndarray, L: float, g: float = 9.81):
+    """(T, Z) = (t sqrt(2g/L), z/L) for a front position z [m] measured from the back wall."""
+    return np.asarray(t) * math.sqrt(2 * g / L), np.asarray(z) / L
+
+
+def height_to_dimensionless(t: np.ndarray, eta: np.ndarray, L: float, g: float = 9.81):
+    """(tau, H) = (t sqrt(g/L), eta/(2L)) for the residual column height eta [m]."""
+    return np.asarray(t) * math.sqrt(g / L), np.asarray(eta) / (2 * L)
+
+
+def relative_deviation(x_sim, y_sim, x_ref, y_ref, at) -> np.ndarray:
+    """(y_sim - y_ref) / y_ref at the abscissae ``at``, both curves linearly interpolated."""
+    at = np.asarray(at, dtype=float)
+    ys = np.interp(at, x_sim, y_sim)
+    yr = np.interp(at, x_ref, y_ref)
+    return (ys - yr) / yr

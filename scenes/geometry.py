@@ -1,0 +1,214 @@
+"""Geometry helpers shared by both solvers: sampling wall paths, polygons, distances. SI metres."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .model import ArcTo, LineTo, Side, Wall
+
+
+def _arc_angles(p0, seg: ArcTo) -> tuple[float, float, float]:
+    cx, cy = seg.center
+    a0 = math.atan2(p0[1] - cy, p0[0] - cx)
+    a1 = math.atan2(seg.to[1] - cy, seg.to[0] - cx)
+    sweep = a1 - a0
+    if seg.clockwise:
+        while sweep >= 0.0:
+            sweep -= 2 * math.pi
+    else:
+        while sweep <= 0.0:
+            sweep += 2 * math.pi
+    radius = math.hypot(p0[0] - cx, p0[1] - cy)
+    return a0, sweep, radius
+
+
+def path_pieces(wall: Wall):
+    """Yield (kind, data) pieces of a wall path: ('line', (p0, p1)) or ('arc', (c, r, a0, sweep))."""
+    p0 = wall.start
+    for seg in wall.segments:
+        if isinstance(seg, ArcTo):
+            a0, sweep, radius = _arc_angles(p0, seg)
+            yield "arc", (seg.center, radius, a0, sweep)
+        else:
+            yield "line", (p0, seg.to)
+        p0 = seg.to
+
+
+def arc_radius_mismatch(wall: Wall) -> list[tuple[int, float, float]]:
+    """(segment index, radius at start, radius at end) of arcs whose ends are not on one circle."""
+    bad = []
+    p0 = wall.start
+    for k, seg in enumerate(wall.segments):
+        if isinstance(seg, ArcTo):
+            r0 = math.hypot(p0[0] - seg.center[0], p0[1] - seg.center[1])
+            r1 = math.hypot(seg.to[0] - seg.center[0], seg.to[1] - seg.center[1])
+            if abs(r0 - r1) > 1e-6 * max(1.0, r0):
+                bad.append((k, r0, r1))
+        p0 = seg.to
+    return bad
+
+
+def sample_path(wall: Wall, spacing: float, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Points along the wall path, offset by ``offset`` to the path's right (negative: left),
+    about ``spacing`` apart, and the unit right-hand normals there.
+
+    Each piece is sampled at its own mid-spaced points (no point on a vertex), so two pieces
+    never share a point; at a convex corner of the offset curve the gap is filled with an arc
+    of radius |offset| about the vertex.
+    """
+    pts, nrm = [], []
+    prev_dir = None
+    for kind, data in path_pieces(wall):
+        if kind == "line":
+            (x0, y0), (x1, y1) = data
+            length = math.hypot(x1 - x0, y1 - y0)
+            if length == 0.0:
+                continue
+            tx, ty = (x1 - x0) / length, (y1 - y0) / length
+            nx, ny = ty, -tx  # right-hand normal
+            start_dir = end_dir = (tx, ty)
+            n = max(1, round(length / spacing))
+            s = (np.arange(n) + 0.5) / n
+            px = x0 + s * (x1 - x0) + offset * nx
+            py = y0 + s * (y1 - y0) + offset * ny
+            piece_pts = np.column_stack([px, py])
+            piece_nrm = np.tile([nx, ny], (n, 1))
+            vertex = (x0, y0)
+        else:
+            (cx, cy), radius, a0, sweep = data
+            sgn = 1.0 if sweep > 0 else -1.0
+            # travelling counter-clockwise, the right-hand normal points away from the centre
+            r_off = radius + sgn * offset
+            length = abs(sweep) * max(r_off, 0.0)
+            n = max(1, round(length / spacing)) if length > 0 else 0
+            s = (np.arange(n) + 0.5) / max(n, 1)
+            ang = a0 + s * sweep
+            ex, ey = np.cos(ang), np.sin(ang)
+            piece_pts = np.column_stack([cx + r_off * ex, cy + r_off * ey])
+            piece_nrm = np.column_stack([sgn * ex, sgn * ey])
+            start_dir = (-sgn * math.sin(a0), sgn * math.cos(a0))
+            end_dir = (-sgn * math.sin(a0 + sweep), sgn * math.cos(a0 + sweep))
+            vertex = (cx + radius * math.cos(a0), cy + radius * math.sin(a0))
+        if prev_dir is not None and offset != 0.0:
+            pts_c, nrm_c = _corner_fill(vertex, prev_dir, start_dir, offset, spacing)
+            pts.append(pts_c)
+            nrm.append(nrm_c)
+        pts.append(piece_pts)
+        nrm.append(piece_nrm)
+        prev_dir = end_dir
+    if not pts:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    return np.vstack(pts), np.vstack(nrm)
+
+
+def _corner_fill(vertex, d_in, d_out, offset, spacing):
+    """Arc of radius |offset| about a vertex, between the offset normals of the two pieces, on
+    the side where the offset curve opens a gap (convex towards the offset)."""
+    n_in = np.array([d_in[1], -d_in[0]]) * math.copysign(1.0, offset)
+    n_out = np.array([d_out[1], -d_out[0]]) * math.copysign(1.0, offset)
+    a_in, a_out = math.atan2(n_in[1], n_in[0]), math.atan2(n_out[1], n_out[0])
+    turn = (a_out - a_in + math.pi) % (2 * math.pi) - math.pi
+    cross = d_in[0] * d_out[1] - d_in[1] * d_out[0]
+    # a gap opens when the path turns away from the offset side
+    opens = (cross > 0 and offset > 0) or (cross < 0 and offset < 0)
+    if not opens or abs(turn) < 1e-9:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    r = abs(offset)
+    n = max(1, round(abs(turn) * r / spacing))
+    ang = a_in + (np.arange(n) + 0.5) / n * turn
+    ex, ey = np.cos(ang), np.sin(ang)
+    pts = np.column_stack([vertex[0] + r * ex, vertex[1] + r * ey])
+    sgn = math.copysign(1.0, offset)
+    return pts, np.column_stack([sgn * ex, sgn * ey])
+
+
+def wall_layer_offsets(side: Side, layers: int, spacing: float) -> list[float]:
+    """Offsets (to the path's right) of the centre lines of ``layers`` particle layers."""
+    if side is Side.right:
+        return [(k + 0.5) * spacing for k in range(layers)]
+    if side is Side.left:
+        return [-(k + 0.5) * spacing for k in range(layers)]
+    return [(k - (layers - 1) / 2) * spacing for k in range(layers)]
+
+
+def dedupe(points: np.ndarray, min_distance: float) -> np.ndarray:
+    """Indices of points to keep so that no two kept points are closer than min_distance."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    cell = np.floor(points / min_distance).astype(np.int64)
+    buckets: dict[tuple[int, int], list[int]] = {}
+    keep = []
+    md2 = min_distance * min_distance
+    for i, (cx, cy) in enumerate(cell):
+        ok = True
+        for ox in (-1, 0, 1):
+            for oy in (-1, 0, 1):
+                for j in buckets.get((cx + ox, cy + oy), ()):
+                    d = points[i] - points[j]
+                    if d[0] * d[0] + d[1] * d[1] < md2:
+                        ok = False
+                        break
+                if not ok:
+                    break
+            if not ok:
+                break
+        if ok:
+            keep.append(i)
+            buckets.setdefault((cx, cy), []).append(i)
+    return np.array(keep, dtype=np.int64)
+
+
+def polygon_area(poly) -> float:
+    p = np.asarray(poly, dtype=float)
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def points_in_polygon(points: np.ndarray, poly) -> np.ndarray:
+    """Even-odd rule; points exactly on an edge may fall either way."""
+    p = np.asarray(poly, dtype=float)
+    x, y = points[:, 0], points[:, 1]
+    inside = np.zeros(len(points), dtype=bool)
+    n = len(p)
+    for k in range(n):
+        x0, y0 = p[k]
+        x1, y1 = p[(k + 1) % n]
+        crosses = (y0 > y) != (y1 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+        inside ^= crosses & (x < xc)
+    return inside
+
+
+def distance_to_polygon_edges(points: np.ndarray, poly) -> np.ndarray:
+    p = np.asarray(poly, dtype=float)
+    best = np.full(len(points), np.inf)
+    for k in range(len(p)):
+        a, b = p[k], p[(k + 1) % len(p)]
+        best = np.minimum(best, _dist_to_segment(points, a, b))
+    return best
+
+
+def _dist_to_segment(points, a, b):
+    ab = b - a
+    denom = float(ab @ ab)
+    t = np.zeros(len(points)) if denom == 0 else np.clip(((points - a) @ ab) / denom, 0.0, 1.0)
+    proj = a + t[:, None] * ab
+    return np.hypot(points[:, 0] - proj[:, 0], points[:, 1] - proj[:, 1])
+
+
+def lattice_in_polygon(poly, dx: float) -> np.ndarray:
+    """Cell centres of a lattice of spacing dx, aligned so a polygon edge on x = x_min (or
+    y = y_min) lies half a spacing from the first row: points strictly inside the polygon."""
+    p = np.asarray(poly, dtype=float)
+    xmin, ymin = p.min(axis=0)
+    xmax, ymax = p.max(axis=0)
+    nx = int(math.floor((xmax - xmin) / dx + 1e-9))
+    ny = int(math.floor((ymax - ymin) / dx + 1e-9))
+    xs = xmin + (np.arange(max(nx, 1)) + 0.5) * dx
+    ys = ymin + (np.arange(max(ny, 1)) + 0.5) * dx
+    X, Y = np.meshgrid(xs, ys, indexing="xy")
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    return pts[points_in_polygon(pts, p)]

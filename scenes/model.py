@@ -1,0 +1,308 @@
+"""The scene contract: typed, frozen dataclasses that map one to one onto a TOML file.
+
+A scene names the geometry, the fluid, the physics to simulate (``effects``), the numerics and
+the outputs. It is the single contract read by the SPH solver (``sph``), the interFoam case
+writer (``foam_cases``) and the comparison (``compare``). All values are SI: metres, seconds,
+kilograms, pascals.
+
+Each TOML table is a dataclass below; a TOML key is the field of the same name. Field metadata
+carries the allowed range and the unit, which the loader (:mod:`scenes.loader`) checks and quotes
+in its error messages.
+
+Conventions
+-----------
+- x is horizontal, y is the elevation; gravity is ``fluid.g`` (a vector, default (0, -9.81)).
+- A wall is a path of straight segments and circular arcs. The solid lies on the *right* of the
+  direction of travel (``side = "right"``), on its left (``"left"``) or on both sides of a thin
+  plate (``"both"``).
+- Water regions are simple polygons (counter-clockwise or clockwise).
+- Openings are straight segments on the domain box through which fluid may leave or enter
+  (outlets, inlets, the atmosphere); later issues give them physics.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Optional
+
+Point = tuple[float, float]
+
+
+def spec(unit: str = "", lo: float | None = None, hi: float | None = None, *,
+         lo_open: bool = False, hi_open: bool = False, doc: str = "", **kw):
+    """Dataclass field with a unit and an allowed range, checked by the loader."""
+    meta = {"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open, "doc": doc}
+    return field(metadata=meta, **kw)
+
+
+class Side(str, enum.Enum):
+    """Where the solid lies relative to a wall path's direction of travel."""
+    right = "right"
+    left = "left"
+    both = "both"
+
+
+class OpeningKind(str, enum.Enum):
+    atmosphere = "atmosphere"
+    outlet = "outlet"
+    inlet = "inlet"
+
+
+class Kernel(str, enum.Enum):
+    cubic_spline = "cubic_spline"
+    wendland_c2 = "wendland_c2"
+
+
+class Integrator(str, enum.Enum):
+    verlet = "verlet"
+
+
+class DtMode(str, enum.Enum):
+    adaptive = "adaptive"
+    fixed = "fixed"
+
+
+# ----------------------------------------------------------------------------------------------
+# geometry
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class LineTo:
+    """A straight segment from the previous point to ``to`` [m]."""
+    to: Point
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArcTo:
+    """A circular arc from the previous point to ``to`` about ``center`` [m].
+
+    Both end points must lie on the same circle (within 1e-6 of the radius). ``clockwise``
+    chooses the direction of travel.
+    """
+    to: Point
+    center: Point
+    clockwise: bool = False
+
+
+@dataclass(frozen=True, kw_only=True)
+class Wall:
+    """A rigid wall: a path from ``start`` through ``segments``."""
+    name: str
+    start: Point
+    segments: tuple[LineTo | ArcTo, ...]
+    side: Side = Side.right
+    thickness: float = spec("m", 0.0, None, default=0.0,
+                            doc="solid thickness for the VOF mesher (0: as thick as needed)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class WaterRegion:
+    """Water at rest at t = 0 inside a polygon [m]."""
+    name: str
+    polygon: tuple[Point, ...]
+    velocity: Point = (0.0, 0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Opening:
+    """A straight open boundary on the domain box, from ``start`` to ``end`` [m]."""
+    name: str
+    kind: OpeningKind
+    start: Point
+    end: Point
+
+
+@dataclass(frozen=True, kw_only=True)
+class Domain:
+    """The box any fluid may occupy [m]; a fluid particle outside it stops the run."""
+    lower: Point
+    upper: Point
+
+
+@dataclass(frozen=True, kw_only=True)
+class Geometry:
+    domain: Domain
+    walls: tuple[Wall, ...]
+    water: tuple[WaterRegion, ...]
+    openings: tuple[Opening, ...] = ()
+
+
+# ----------------------------------------------------------------------------------------------
+# fluid
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class Fluid:
+    rho0: float = spec("kg/m^3", 0.0, None, lo_open=True, default=1000.0, doc="water density")
+    nu: float = spec("m^2/s", 0.0, None, default=1.0e-6, doc="water kinematic viscosity")
+    g: Point = (0.0, -9.81)
+    air_rho0: float = spec("kg/m^3", 0.0, None, lo_open=True, default=1.0,
+                           doc="air density (VOF only)")
+    air_nu: float = spec("m^2/s", 0.0, None, default=1.48e-5, doc="air kinematic viscosity (VOF only)")
+
+
+# ----------------------------------------------------------------------------------------------
+# effects: each present table is one effect to simulate; an absent one is not computed at all
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class TaitEOSParams:
+    """Tait equation of state p = B ((rho/rho0)^gamma - 1), B = rho0 c0^2 / gamma."""
+    gamma: float = spec("-", 1.0, 10.0, default=7.0)
+    clamp_negative: bool = False
+
+
+@dataclass(frozen=True, kw_only=True)
+class SummationDensityParams:
+    """Density by kernel summation (paper Eq. 5)."""
+    include_walls: bool = True
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContinuityDensityParams:
+    """Density from the continuity equation."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class DensityDiffusionParams:
+    """delta-SPH density diffusion coefficient."""
+    delta: float = spec("-", 0.0, 1.0, default=0.1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MonaghanViscosityParams:
+    """Monaghan artificial viscosity, paper Eq. 3-4."""
+    alpha: float = spec("-", 0.0, 10.0, default=1.2)
+    beta: float = spec("-", 0.0, 10.0, default=1.0)
+    phi_factor: float = spec("-", 0.0, 1.0, lo_open=True, default=0.1,
+                             doc="phi = phi_factor * h (the paper: 0.1)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LaminarViscosityParams:
+    """Morris et al. (1997) laminar viscosity with the fluid's nu."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class GravityParams:
+    """Body force fluid.g."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RepulsiveWallParams:
+    """The paper's repulsive wall force (Eq. 6, after Liu & Liu 2003)."""
+    D: float = spec("m^2/s^2", 0.0, None, lo_open=True, default=15.0,
+                    doc="strength; Liu & Liu suggest about 5 g H")
+    n1: float = spec("-", 1.0, 20.0, default=4.0)
+    n2: float = spec("-", 0.0, 20.0, default=2.0)
+    r0_factor: float = spec("-", 0.0, 2.0, lo_open=True, default=0.5,
+                            doc="cut-off r0 = r0_factor * dx (fluid particles start dx/2 off walls)")
+    spacing: float = spec("m", 0.0, None, default=0.0,
+                          doc="wall particle spacing (0: the fluid dx)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicBoundaryParams:
+    """Dynamic boundary particles (DualSPHysics DBC): layers of fixed particles whose
+    density follows the continuity equation."""
+    layers: int = spec("-", 1, 8, default=3)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Effects:
+    """The physics to simulate. A field left as ``None`` (a table absent from TOML) is neither
+    compiled nor evaluated."""
+    tait_eos: Optional[TaitEOSParams] = None
+    summation_density: Optional[SummationDensityParams] = None
+    continuity_density: Optional[ContinuityDensityParams] = None
+    molteni_colagrossi_diffusion: Optional[DensityDiffusionParams] = None
+    fourtakas_diffusion: Optional[DensityDiffusionParams] = None
+    monaghan_viscosity: Optional[MonaghanViscosityParams] = None
+    laminar_viscosity: Optional[LaminarViscosityParams] = None
+    gravity: Optional[GravityParams] = None
+    repulsive_wall: Optional[RepulsiveWallParams] = None
+    dynamic_boundary: Optional[DynamicBoundaryParams] = None
+
+    def enabled(self) -> tuple[str, ...]:
+        """Names of the effects the scene asks for, in declaration order."""
+        return tuple(name for name in self.__dataclass_fields__ if getattr(self, name) is not None)
+
+
+# ----------------------------------------------------------------------------------------------
+# numerics
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class Numerics:
+    dx: float = spec("m", 0.0, None, lo_open=True, doc="initial fluid particle spacing")
+    h_over_dx: float = spec("-", 1.0, 3.0, default=1.3, doc="smoothing length h = h_over_dx * dx")
+    kernel: Kernel = Kernel.wendland_c2
+    c0: float = spec("m/s", 0.0, None, default=0.0,
+                     doc="speed of sound; 0: c0_factor * reference_speed")
+    c0_factor: float = spec("-", 1.0, 100.0, default=10.0)
+    reference_speed: float = spec("m/s", 0.0, None, default=0.0,
+                                  doc="largest expected flow speed; 0: sqrt(2 g H) of the water")
+    cfl: float = spec("-", 0.0, 1.0, lo_open=True, default=0.2)
+    integrator: Integrator = Integrator.verlet
+    verlet_steps: int = spec("-", 1, 1000, default=40,
+                             doc="an Euler step every verlet_steps steps (DualSPHysics: 40)")
+    dt_mode: DtMode = DtMode.adaptive
+    dt: float = spec("s", 0.0, None, default=0.0, doc="time step when dt_mode = 'fixed'")
+    end_time: float = spec("s", 0.0, None, lo_open=True, default=1.0)
+    max_density_deviation: float = spec("-", 0.0, 1.0, lo_open=True, default=0.1,
+                                        doc="stop when |rho/rho0 - 1| exceeds this anywhere")
+
+
+# ----------------------------------------------------------------------------------------------
+# outputs
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class Probe:
+    name: str
+    point: Point
+
+
+@dataclass(frozen=True, kw_only=True)
+class Section:
+    """A vertical line x = const from y_min to y_max (default: the domain's height)."""
+    name: str
+    x: float
+    y_min: Optional[float] = None
+    y_max: Optional[float] = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Front:
+    """The surge front: the largest x of fluid in the band y_min <= y <= y_max."""
+    name: str
+    y_min: float
+    y_max: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class Outputs:
+    times: tuple[float, ...] = ()
+    interval: float = spec("s", 0.0, None, default=0.0,
+                           doc="write fields every interval (used when times is empty)")
+    sample_interval: float = spec("s", 0.0, None, lo_open=True, default=0.005,
+                                  doc="probe, section and front sampling interval")
+    probes: tuple[Probe, ...] = ()
+    sections: tuple[Section, ...] = ()
+    fronts: tuple[Front, ...] = ()
+
+
+@dataclass(frozen=True, kw_only=True)
+class Reference:
+    """Reference data a scene is compared with (``dataset`` names a loader in compare)."""
+    dataset: str
+    length: float = spec("m", 0.0, None, lo_open=True, doc="the dataset's length scale L")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scene:
+    name: str
+    description: str = ""
+    geometry: Geometry
+    fluid: Fluid = Fluid()
+    effects: Effects
+    numerics: Numerics
+    outputs: Outputs = Outputs()
+    reference: Optional[Reference] = None
+    preset: str = ""  # filled by the loader: the preset that was applied

@@ -1,0 +1,472 @@
+"""Compose a scene's effects into compiled particle loops, once.
+
+Structure is fixed here, values travel at run time: the enabled effects' pair functions are chained
+into one body (closures of ``@njit`` functions; each effect's parameter offset is a compile-time
+constant of its closure), and one ``prange`` loop is built around it. An effect the scene does not
+name is never referenced, so it is neither compiled nor evaluated. Parameter values live in the
+float64 vector ``prm`` (slots in :mod:`sph.effects.base`), so a parameter sweep never recompiles.
+Built loops are memoised by their structure key.
+
+The time loop itself (:func:`Compiled.advance`) is compiled too: between two output or sampling
+events no Python runs. One step of the Verlet integrator is the short list of
+stages in ``advance``: time step, update, neighbour sort, [summation density], equation of state,
+forces, guards.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from numba import get_num_threads, njit, prange
+
+from .effects.base import (CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, H, INV_H, MAX_DEV, N_COMMON, RHO0,
+                           SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, Effect)
+from .kernels import KERNELS
+
+# no 'nnan'/'ninf': the guards must still see NaN and Inf
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+NCHUNK = 64
+
+# guard codes, in increasing priority
+OK, DENSITY, LEFT_DOMAIN, IN_WALL, NONFINITE, DT_COLLAPSE = 0, 1, 2, 3, 4, 5
+GUARD_NAMES = {DENSITY: "density deviation", LEFT_DOMAIN: "particle left the domain",
+               IN_WALL: "particle crossed a wall", NONFINITE: "NaN or Inf in the state",
+               DT_COLLAPSE: "time step collapsed"}
+
+
+@njit(cache=True)
+def _zero_pair(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _zero_particle(i, x, y, vx, vy, rho, p, m, kind, prm, off):
+    return 0.0, 0.0, 0.0
+
+
+def _link_pair(prev: Callable, fn: Callable, off: int) -> Callable:
+    @njit(inline="always")
+    def linked(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, _off):
+        a0, b0, c0 = prev(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, 0)
+        a1, b1, c1 = fn(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off)
+        return a0 + a1, b0 + b1, c0 + c1
+    return linked
+
+
+def _link_particle(prev: Callable, fn: Callable, off: int) -> Callable:
+    @njit(inline="always")
+    def linked(i, x, y, vx, vy, rho, p, m, kind, prm, _off):
+        a0, b0, c0 = prev(i, x, y, vx, vy, rho, p, m, kind, prm, 0)
+        a1, b1, c1 = fn(i, x, y, vx, vy, rho, p, m, kind, prm, off)
+        return a0 + a1, b0 + b1, c0 + c1
+    return linked
+
+
+def chain_pairs(fns_offsets) -> Callable:
+    body = _zero_pair
+    for fn, off in fns_offsets:
+        body = _link_pair(body, fn, off)
+    return body
+
+
+def chain_particles(fns_offsets) -> Callable:
+    body = _zero_particle
+    for fn, off in fns_offsets:
+        body = _link_particle(body, fn, off)
+    return body
+
+
+# ----------------------------------------------------------------------------------------------
+# loop builders
+# ----------------------------------------------------------------------------------------------
+def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, with_walls: bool):
+    """prange over particles i; for each, the 3 rows of 3 neighbouring cells (each row one
+    contiguous range of the cell-sorted arrays); the chained pair body per neighbour."""
+
+    @njit(parallel=True, fastmath=FASTMATH)
+    def force_loop(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, ax, ay, drho, prm):
+        n = x.size
+        inv_h = prm[INV_H]
+        w_norm = prm[W_NORM]
+        f_norm = prm[F_NORM]
+        support2 = prm[SUPPORT2]
+        for i in prange(n):
+            is_fluid = kind[i] == FLUID
+            if not is_fluid and not with_walls:
+                ax[i] = 0.0
+                ay[i] = 0.0
+                drho[i] = 0.0
+                continue
+            xi = x[i]
+            yi = y[i]
+            ci = cell[i]
+            cyi = ci // ncx
+            cxi = ci - cyi * ncx
+            cx_lo = max(cxi - 1, 0)
+            cx_hi = min(cxi + 1, ncx - 1)
+            sax = 0.0
+            say = 0.0
+            sdr = 0.0
+            for cy in range(max(cyi - 1, 0), min(cyi + 2, ncy)):
+                row = cy * ncx
+                for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                    x_ij = xi - x[j]
+                    y_ij = yi - y[j]
+                    r2 = x_ij * x_ij + y_ij * y_ij
+                    if r2 >= support2 or j == i:
+                        continue
+                    q = np.sqrt(r2) * inv_h
+                    w = w_norm * kernel_w(q)
+                    f = f_norm * kernel_fq(q)
+                    if is_fluid:
+                        a, b, c = fluid_body(i, j, x_ij, y_ij, r2, w, f, x, y, vx, vy, rho, p, m, kind, prm, 0)
+                    else:
+                        a, b, c = wall_body(i, j, x_ij, y_ij, r2, w, f, x, y, vx, vy, rho, p, m, kind, prm, 0)
+                    sax += a
+                    say += b
+                    sdr += c
+            if is_fluid:
+                a, b, c = particle_body(i, x, y, vx, vy, rho, p, m, kind, prm, 0)
+                ax[i] = sax + a
+                ay[i] = say + b
+                drho[i] = sdr + c
+            else:
+                ax[i] = 0.0
+                ay[i] = 0.0
+                drho[i] = sdr
+
+    return force_loop
+
+
+def make_summation_loop(kernel_w):
+    """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5)."""
+
+    @njit(parallel=True, fastmath=FASTMATH)
+    def summation_loop(x, y, m, kind, rho, cell, cell_start, ncx, ncy, prm):
+        n = x.size
+        inv_h = prm[INV_H]
+        w_norm = prm[W_NORM]
+        support2 = prm[SUPPORT2]
+        w0 = w_norm * kernel_w(0.0)
+        for i in prange(n):
+            if kind[i] != FLUID:
+                continue
+            xi = x[i]
+            yi = y[i]
+            ci = cell[i]
+            cyi = ci // ncx
+            cxi = ci - cyi * ncx
+            cx_lo = max(cxi - 1, 0)
+            cx_hi = min(cxi + 1, ncx - 1)
+            s = m[i] * w0
+            for cy in range(max(cyi - 1, 0), min(cyi + 2, ncy)):
+                row = cy * ncx
+                for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                    x_ij = xi - x[j]
+                    y_ij = yi - y[j]
+                    r2 = x_ij * x_ij + y_ij * y_ij
+                    if r2 >= support2 or j == i:
+                        continue
+                    s += m[j] * w_norm * kernel_w(np.sqrt(r2) * inv_h)
+            rho[i] = s
+
+    return summation_loop
+
+
+def make_eos_loop(eos):
+    @njit(parallel=True)
+    def eos_loop(rho, p, prm):
+        for i in prange(rho.size):
+            p[i] = eos(rho[i], prm)
+    return eos_loop
+
+
+@njit(parallel=True)
+def compute_cells(x, y, cell, gx0, gy0, inv_cs, ncx, ncy):
+    for i in prange(x.size):
+        cx = int((x[i] - gx0) * inv_cs) if np.isfinite(x[i]) else 0
+        cy = int((y[i] - gy0) * inv_cs) if np.isfinite(y[i]) else 0
+        cx = min(max(cx, 0), ncx - 1)
+        cy = min(max(cy, 0), ncy - 1)
+        cell[i] = cy * ncx + cx
+
+
+@njit
+def counting_sort(cell, cell_start, fill, order):
+    """Stable counting sort of particles by cell: order[k] is the particle that goes to slot k,
+    cell_start[c]:cell_start[c+1] the slots of cell c."""
+    cell_start[:] = 0
+    for i in range(cell.size):
+        cell_start[cell[i] + 1] += 1
+    for c in range(cell_start.size - 1):
+        cell_start[c + 1] += cell_start[c]
+    fill[:] = cell_start[:-1]
+    for i in range(cell.size):
+        c = cell[i]
+        order[fill[c]] = i
+        fill[c] += 1
+
+
+@njit(parallel=True)
+def gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+           bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0):
+    for k in prange(order.size):
+        s = order[k]
+        bvx0[k] = vx0[s]
+        bvy0[k] = vy0[s]
+        brho0[k] = rho0_[s]
+        bx[k] = x[s]
+        by[k] = y[s]
+        bvx[k] = vx[s]
+        bvy[k] = vy[s]
+        brho[k] = rho[s]
+        bm[k] = m[s]
+        bkind[k] = kind[s]
+        bpid[k] = pid[s]
+        bcell[k] = cell[s]
+
+
+@njit(parallel=True)
+def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind):
+    """Verlet (Verlet 1967; as DualSPHysics, Dominguez et al. 2022, doi:10.1007/s40571-021-00404-2):
+
+        x^{n+1} = x^n + dt v^n + dt^2/2 a^n,
+        v^{n+1} = v^{n-1} + 2 dt a^n,   rho^{n+1} = rho^{n-1} + 2 dt drho^n,
+
+    and every ``verlet_steps``-th step (``euler``) v^{n+1} = v^n + dt a^n, rho likewise, which
+    couples the odd and even steps again. One force evaluation per step; centred in time, so the
+    acoustic mode (rho, v) stays stable for c0 dt / h below about 1 (CFL 0.2 is used).
+    ``vx0, vy0, rho0_`` hold the values of step n-1 on entry and of step n on exit."""
+    two = 2.0 * dt
+    half_dt2 = 0.5 * dt * dt
+    for i in prange(x.size):
+        r_new = rho[i] + dt * drho[i] if euler else rho0_[i] + two * drho[i]
+        rho0_[i] = rho[i]
+        rho[i] = r_new
+        if kind[i] == FLUID:
+            if euler:
+                u_new = vx[i] + dt * ax[i]
+                v_new = vy[i] + dt * ay[i]
+            else:
+                u_new = vx0[i] + two * ax[i]
+                v_new = vy0[i] + two * ay[i]
+            x[i] += dt * vx[i] + half_dt2 * ax[i]
+            y[i] += dt * vy[i] + half_dt2 * ay[i]
+            vx0[i] = vx[i]
+            vy0[i] = vy[i]
+            vx[i] = u_new
+            vy[i] = v_new
+
+
+@njit(parallel=True)
+def guard(x, y, vx, vy, rho, ax, ay, kind, prm, dom, solid, solid_f, res):
+    """The guards, and the reductions the next time step needs:
+    res[c] = (max |v|^2, max |a|^2, max |rho/rho0-1|, code, particle, value) per chunk c."""
+    n = x.size
+    rho0 = prm[RHO0]
+    max_dev = prm[MAX_DEV]
+    expansion = prm[EXPANSION_GUARD]
+    nsx, nsy = solid.shape
+    chunk = (n + NCHUNK - 1) // NCHUNK
+    for c in prange(NCHUNK):
+        v2max = 0.0
+        a2max = 0.0
+        devmax = 0.0
+        code = 0
+        who = -1
+        val = 0.0
+        for i in range(c * chunk, min(n, (c + 1) * chunk)):
+            if kind[i] != FLUID:
+                continue
+            v2 = vx[i] * vx[i] + vy[i] * vy[i]
+            a2 = ax[i] * ax[i] + ay[i] * ay[i]
+            # summation density is deficient at free surfaces and massless walls by construction:
+            # there only compression is a guard criterion (expansion_guard = 0)
+            dev = rho[i] / rho0 - 1.0
+            if dev < 0.0:
+                dev = -dev * expansion
+            xi = x[i]
+            yi = y[i]
+            if not (np.isfinite(v2) and np.isfinite(a2) and np.isfinite(dev)
+                    and np.isfinite(xi) and np.isfinite(yi)):
+                if code < NONFINITE:
+                    code, who, val = NONFINITE, i, 0.0
+                continue
+            v2max = max(v2max, v2)
+            a2max = max(a2max, a2)
+            devmax = max(devmax, dev)
+            if code < IN_WALL:
+                ix = int((xi - solid_f[0]) * solid_f[2])
+                iy = int((yi - solid_f[1]) * solid_f[2])
+                if 0 <= ix < nsx and 0 <= iy < nsy and solid[ix, iy]:
+                    code, who, val = IN_WALL, i, 0.0
+            if code < LEFT_DOMAIN and (xi < dom[0] or xi > dom[2] or yi < dom[1] or yi > dom[3]):
+                code, who, val = LEFT_DOMAIN, i, 0.0
+            if code < DENSITY and dev > max_dev:
+                code, who, val = DENSITY, i, dev
+        res[c, 0] = v2max
+        res[c, 1] = a2max
+        res[c, 2] = devmax
+        res[c, 3] = code
+        res[c, 4] = who
+        res[c, 5] = val
+
+
+@njit
+def time_step(prm, v2max, a2max):
+    """dt = CFL min(h / (c0 + |v|max), sqrt(h / |a|max)), capped by 0.125 h^2/nu; or the fixed dt."""
+    if prm[DT_FIXED] > 0.0:
+        return prm[DT_FIXED]
+    h = prm[H]
+    dt = prm[CFL] * h / (prm[C0] + np.sqrt(v2max))
+    if a2max > 0.0:
+        dt = min(dt, prm[CFL] * np.sqrt(h / np.sqrt(a2max)))
+    return min(dt, prm[DT_VISC])
+
+
+def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool):
+    @njit
+    def advance(x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
+                bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+                cell_start, fill, order, grid_f, ncx, ncy, prm, dom, solid, solid_f,
+                t, t_stop, dt_min, max_steps, info, res):
+        """Advance from t to t_stop (or until a guard trips). info on return: [t, steps, code,
+        particle, value, dt, v2max, a2max, devmax, total steps]; info[6:8] and info[9] are read too."""
+        steps = 0
+        code = 0
+        who = -1
+        val = 0.0
+        dt = 0.0
+        v2max = info[6]
+        a2max = info[7]
+        devmax = info[8]
+        total = int(info[9])
+        verlet_steps = int(prm[VERLET_STEPS])
+        while t < t_stop and steps < max_steps:
+            # 1. time step from the state's speeds and accelerations
+            dt = time_step(prm, v2max, a2max)
+            if dt < dt_min:
+                code = DT_COLLAPSE
+                val = dt
+                break
+            if t + dt > t_stop:
+                dt = t_stop - t
+            # 2. positions, velocities, densities to the next step
+            verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+            # 3. neighbours: cell ids, counting sort, reorder every array by cell
+            compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
+            counting_sort(cell, cell_start, fill, order)
+            gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+                   bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
+            x, bx = bx, x
+            y, by = by, y
+            vx, bvx = bvx, vx
+            vy, bvy = bvy, vy
+            rho, brho = brho, rho
+            m, bm = bm, m
+            kind, bkind = bkind, kind
+            pid, bpid = bpid, pid
+            cell, bcell = bcell, cell
+            vx0, bvx0 = bvx0, vx0
+            vy0, bvy0 = bvy0, vy0
+            rho0_, brho0 = brho0, rho0_
+            # 4. density by summation (when the scene asks for it)
+            if with_summation:
+                summation_loop(x, y, m, kind, rho, cell, cell_start, ncx, ncy, prm)
+            # 5. equation of state
+            eos_loop(rho, p, prm)
+            # 6. forces and density rates
+            force_loop(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, ax, ay, drho, prm)
+            # 7. guards
+            guard(x, y, vx, vy, rho, ax, ay, kind, prm, dom, solid, solid_f, res)
+            t += dt
+            steps += 1
+            total += 1
+            v2max = 0.0
+            a2max = 0.0
+            devmax = 0.0
+            for c in range(res.shape[0]):
+                v2max = max(v2max, res[c, 0])
+                a2max = max(a2max, res[c, 1])
+                devmax = max(devmax, res[c, 2])
+                if res[c, 3] > code:
+                    code = int(res[c, 3])
+                    who = int(res[c, 4])
+                    val = res[c, 5]
+            if code != 0:
+                break
+        info[0] = t
+        info[1] = steps
+        info[2] = code
+        info[3] = who
+        info[4] = val
+        info[5] = dt
+        info[6] = v2max
+        info[7] = a2max
+        info[8] = devmax
+        info[9] = total
+        return (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+                bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
+
+    return advance
+
+
+@njit
+def sort_once(x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+              bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+              cell_start, fill, order, grid_f, ncx, ncy):
+    compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
+    counting_sort(cell, cell_start, fill, order)
+    gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+           bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
+
+
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Compiled:
+    """The loops built for one structure (kernel + effect set)."""
+    key: tuple
+    effects: tuple[Effect, ...]
+    offsets: dict
+    n_params: int
+    force_loop: Callable
+    summation_loop: Callable
+    eos_loop: Callable
+    advance: Callable
+    with_summation: bool
+
+
+_CACHE: dict[tuple, Compiled] = {}
+
+
+def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_summation: bool) -> Compiled:
+    """Build (or fetch) the compiled loops for this kernel and set of effects."""
+    key = (kernel_name, tuple(e.name for e in effects), eos.__name__, with_summation)
+    if key in _CACHE:
+        return _CACHE[key]
+    kern = KERNELS[kernel_name]
+    offsets, off = {}, N_COMMON
+    fluid_pairs, wall_pairs, particles = [], [], []
+    for e in effects:
+        offsets[e.name] = off
+        if e.fluid_pair is not None:
+            fluid_pairs.append((e.fluid_pair, off))
+        if e.wall_pair is not None:
+            wall_pairs.append((e.wall_pair, off))
+        if e.fluid_particle is not None:
+            particles.append((e.fluid_particle, off))
+        off += len(e.param_names)
+    force = make_force_loop(kern.w, kern.fq, chain_pairs(fluid_pairs), chain_pairs(wall_pairs),
+                            chain_particles(particles), with_walls=bool(wall_pairs))
+    summ = make_summation_loop(kern.w)
+    eos_loop = make_eos_loop(eos)
+    adv = make_advance(force, summ, eos_loop, with_summation)
+    comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=off, force_loop=force,
+                    summation_loop=summ, eos_loop=eos_loop, advance=adv, with_summation=with_summation)
+    _CACHE[key] = comp
+    return comp
+
+
+def threads() -> int:
+    return get_num_threads()

@@ -1,0 +1,116 @@
+"""Initial particles of a scene: a lattice of fluid in each water polygon, wall particles along the
+wall paths (layers for dynamic boundaries, one line for the repulsive force), hydrostatic density."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from scenes import geometry as geo
+from scenes.model import Scene
+
+from .effects.base import FLUID, WALL
+
+
+@dataclass
+class Particles:
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    rho: np.ndarray
+    m: np.ndarray
+    kind: np.ndarray   # int32: 0 fluid, 1 wall
+    pid: np.ndarray    # int64 identity, survives reordering
+    wall_spacing: float
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def n_fluid(self) -> int:
+        return int(np.count_nonzero(self.kind == FLUID))
+
+    @property
+    def n_wall(self) -> int:
+        return int(np.count_nonzero(self.kind == WALL))
+
+
+def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
+    """Wall particle positions, their spacing, and whether they carry mass (dynamic boundary)."""
+    dx = scene.numerics.dx
+    eff = scene.effects
+    pts = []
+    if eff.dynamic_boundary is not None:
+        spacing, massive = dx, True
+        for wall in scene.geometry.walls:
+            for off in geo.wall_layer_offsets(wall.side, eff.dynamic_boundary.layers, dx):
+                p, _ = geo.sample_path(wall, dx, off)
+                pts.append(p)
+    elif eff.repulsive_wall is not None:
+        spacing, massive = (eff.repulsive_wall.spacing or dx), False
+        for wall in scene.geometry.walls:
+            pts.append(geo.sample_path(wall, spacing, 0.0)[0])
+    else:
+        return np.zeros((0, 2)), dx, False
+    allp = np.vstack(pts) if pts else np.zeros((0, 2))
+    keep = geo.dedupe(allp, 0.5 * spacing)
+    return allp[keep], spacing, massive
+
+
+def fluid_points(scene: Scene, walls: np.ndarray, wall_spacing: float, massive: bool):
+    dx = scene.numerics.dx
+    pts, vel, surf = [], [], []
+    for region in scene.geometry.water:
+        p = geo.lattice_in_polygon(region.polygon, dx)
+        pts.append(p)
+        vel.append(np.tile(region.velocity, (len(p), 1)))
+        surf.append(np.full(len(p), max(q[1] for q in region.polygon)))
+    p = np.vstack(pts)
+    v = np.vstack(vel)
+    s = np.concatenate(surf)
+    if len(walls):
+        # fluid must not overlap the wall particles: a dynamic-boundary layer sits dx from the
+        # first fluid row, a repulsive wall line dx/2 from it
+        clearance = 0.75 * dx if massive else 0.4 * dx
+        d, _ = cKDTree(walls).query(p)
+        ok = d >= clearance
+        p, v, s = p[ok], v[ok], s[ok]
+    return p, v, s
+
+
+def hydrostatic_density(rho0, c0, gamma, g_abs, depth):
+    """rho = rho0 (1 + rho0 g depth / B)^(1/gamma), the Tait inverse of p = rho0 g depth."""
+    B = rho0 * c0 * c0 / gamma
+    return rho0 * (1.0 + rho0 * g_abs * np.maximum(depth, 0.0) / B) ** (1.0 / gamma)
+
+
+def make_particles(scene: Scene, c0: float, support: float) -> Particles:
+    rho0 = scene.fluid.rho0
+    dx = scene.numerics.dx
+    g_abs = math.hypot(*scene.fluid.g)
+    gamma = scene.effects.tait_eos.gamma
+    walls, wall_spacing, massive = wall_points(scene)
+    fp, fv, fsurf = fluid_points(scene, walls, wall_spacing, massive)
+    nf, nw = len(fp), len(walls)
+    x = np.concatenate([fp[:, 0], walls[:, 0]]) if nw else fp[:, 0].copy()
+    y = np.concatenate([fp[:, 1], walls[:, 1]]) if nw else fp[:, 1].copy()
+    vx = np.concatenate([fv[:, 0], np.zeros(nw)])
+    vy = np.concatenate([fv[:, 1], np.zeros(nw)])
+    rho = np.full(nf + nw, rho0)
+    if scene.effects.continuity_density is not None:
+        rho[:nf] = hydrostatic_density(rho0, c0, gamma, g_abs, fsurf - fp[:, 1])
+    if massive and nw:
+        # wall particles under water start hydrostatic too (surface of the nearest fluid)
+        d, k = cKDTree(fp).query(walls, distance_upper_bound=support)
+        near = np.isfinite(d)
+        depth = np.zeros(nw)
+        depth[near] = fsurf[k[near]] - walls[near, 1]
+        rho[nf:] = hydrostatic_density(rho0, c0, gamma, g_abs, depth)
+    m = np.concatenate([np.full(nf, rho0 * dx * dx), np.full(nw, rho0 * dx * dx if massive else 0.0)])
+    kind = np.concatenate([np.full(nf, FLUID, np.int32), np.full(nw, WALL, np.int32)])
+    return Particles(x=x, y=y, vx=vx, vy=vy, rho=rho, m=m, kind=kind,
+                     pid=np.arange(nf + nw, dtype=np.int64), wall_spacing=wall_spacing)

@@ -1,0 +1,287 @@
+"""The SPH simulation: set-up from a scene, then a plain-Python loop over events (sampling and
+output times) that calls the compiled ``advance`` in between. Observers (output writers, samplers,
+progress) are plain callables ``f(sim)``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+import numpy as np
+
+from scenes import geometry as geo
+from scenes.model import Scene, Side
+
+from . import compose as C
+from .effects import build_effects
+from .effects import base as P
+from .effects.pressure import eos_function
+from .kernels import KERNELS
+from .numerics import SphNumerics, derive, grid_for
+from .particles import Particles, make_particles
+from .sampling import interpolator
+
+
+class SimulationUnstable(RuntimeError):
+    """A guard stopped the run; ``diagnosis`` says which criterion, when, where."""
+
+    def __init__(self, diagnosis: dict):
+        self.diagnosis = diagnosis
+        super().__init__(diagnosis["message"])
+
+
+@dataclass
+class RunStats:
+    steps: int = 0
+    wall_seconds: float = 0.0      # time in advance(), compile excluded
+    compile_seconds: float = 0.0
+    t: float = 0.0
+    dt_min: float = math.inf
+    dt_max: float = 0.0
+    max_density_deviation: float = 0.0
+    particle_steps: float = 0.0
+
+    def throughput(self) -> float:
+        return self.particle_steps / self.wall_seconds if self.wall_seconds > 0 else 0.0
+
+
+def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray]:
+    """A raster of the walls' solid side, cell dx/4: a fluid particle in a marked cell has crossed
+    (or reached within 0.1 dx of) a wall line. Thin plates of repulsive walls are not rastered."""
+    dx = num.dx
+    cs = dx / 4
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    pad = num.support + 8 * dx
+    ox, oy = x0 - pad, y0 - pad
+    nx = int(math.ceil((x1 - x0 + 2 * pad) / cs))
+    ny = int(math.ceil((y1 - y0 + 2 * pad) / cs))
+    while nx * ny > 32_000_000:
+        cs *= 2
+        nx, ny = (nx + 1) // 2, (ny + 1) // 2
+    solid = np.zeros((nx, ny), dtype=np.uint8)
+    eff = scene.effects
+    layers = eff.dynamic_boundary.layers if eff.dynamic_boundary is not None else 0
+    for wall in scene.geometry.walls:
+        if wall.side is Side.both:
+            half = layers * dx / 2 - cs
+            if half <= 0:
+                continue
+            offsets = np.arange(-half, half + 1e-12, cs / 2)
+        else:
+            depth = max(layers * dx, num.support)
+            offsets = np.arange(cs, depth + 1e-12, cs / 2)
+            if wall.side is Side.left:
+                offsets = -offsets
+        for off in offsets:
+            pts, _ = geo.sample_path(wall, cs / 2, float(off))
+            ix = np.floor((pts[:, 0] - ox) / cs).astype(np.int64)
+            iy = np.floor((pts[:, 1] - oy) / cs).astype(np.int64)
+            ok = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+            solid[ix[ok], iy[ok]] = 1
+    return solid, np.array([ox, oy, 1.0 / cs])
+
+
+class Simulation:
+    """One SPH run of a scene. ``state`` arrays are cell-sorted and change order every step;
+    ``pid`` keeps each particle's identity."""
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        n = scene.numerics
+        self.kernel = KERNELS[n.kernel.value]
+        self.effects = build_effects(scene)
+        h = n.h_over_dx * n.dx
+        from .numerics import speed_of_sound
+        c0, _ = speed_of_sound(scene)
+        self.particles: Particles = make_particles(scene, c0, self.kernel.support * h)
+        self.num = derive(scene, self.particles)
+        self.compiled = C.compose(self.kernel.name, self.effects, eos_function(scene.effects.tait_eos),
+                                  with_summation=scene.effects.summation_density is not None)
+        self.prm = self.parameters()
+        self._allocate()
+        self.t = 0.0
+        self.stats = RunStats()
+        self.info = np.zeros(10)
+        self.res = np.zeros((C.NCHUNK, 6))
+        self.dt_floor = 1e-4 * self.num.dt
+
+    # ------------------------------------------------------------------------------------------
+    def parameters(self) -> np.ndarray:
+        """The run-time parameter vector: common slots, then each effect's own."""
+        s, num = self.scene, self.num
+        h = num.h
+        prm = np.zeros(self.compiled.n_params)
+        prm[P.H] = h
+        prm[P.INV_H] = 1.0 / h
+        prm[P.W_NORM] = self.kernel.norm2d / h**2
+        prm[P.F_NORM] = self.kernel.norm2d / h**4
+        prm[P.SUPPORT2] = num.support**2
+        prm[P.C0] = num.c0
+        prm[P.RHO0] = s.fluid.rho0
+        prm[P.B] = num.B
+        prm[P.GAMMA] = s.effects.tait_eos.gamma
+        prm[P.GX], prm[P.GY] = s.fluid.g
+        prm[P.ETA2] = 0.01 * h * h
+        prm[P.NU] = s.fluid.nu
+        prm[P.DT_FIXED] = s.numerics.dt if s.numerics.dt_mode.value == "fixed" else 0.0
+        prm[P.CFL] = s.numerics.cfl
+        prm[P.MAX_DEV] = s.numerics.max_density_deviation
+        prm[P.DT_VISC] = num.dt_limits.get("viscous", math.inf)
+        prm[P.VERLET_STEPS] = s.numerics.verlet_steps
+        prm[P.EXPANSION_GUARD] = 0.0 if s.effects.summation_density is not None else 1.0
+        for eff in self.effects:
+            vals = eff.param_values(s, num)
+            off = self.compiled.offsets[eff.name]
+            prm[off:off + len(vals)] = vals
+        return prm
+
+    def _allocate(self):
+        pa = self.particles
+        n = pa.n
+        self.x, self.y, self.vx, self.vy = pa.x.copy(), pa.y.copy(), pa.vx.copy(), pa.vy.copy()
+        self.rho, self.m, self.kind, self.pid = pa.rho.copy(), pa.m.copy(), pa.kind.copy(), pa.pid.copy()
+        self.p = np.zeros(n)
+        self.ax, self.ay, self.drho = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.cell = np.zeros(n, np.int64)
+        self.vx0, self.vy0, self.rho0 = self.vx.copy(), self.vy.copy(), self.rho.copy()
+        self.buf = [np.empty_like(a) for a in (self.x, self.y, self.vx, self.vy, self.rho, self.m,
+                                                self.kind, self.pid, self.cell, self.vx0, self.vy0,
+                                                self.rho0)]
+        gx0, gy0, cs, ncx, ncy = grid_for(self.scene, pa, self.num.support)
+        self.grid_f = np.array([gx0, gy0, 1.0 / cs])
+        self.ncx, self.ncy = ncx, ncy
+        self.cell_start = np.zeros(ncx * ncy + 1, np.int64)
+        self.fill = np.zeros(ncx * ncy, np.int64)
+        self.order = np.zeros(n, np.int64)
+        (x0, y0), (x1, y1) = self.scene.geometry.domain.lower, self.scene.geometry.domain.upper
+        self.dom = np.array([x0, y0, x1, y1])
+        self.solid, self.solid_f = solid_raster(self.scene, self.num)
+
+    # ------------------------------------------------------------------------------------------
+    def _swap_arrays(self, out):
+        (self.x, self.y, self.vx, self.vy, self.rho, self.m, self.kind, self.pid, self.cell,
+         self.vx0, self.vy0, self.rho0, *self.buf) = out
+
+    def sort(self):
+        """Sort all particles by cell (as every step does)."""
+        b = self.buf
+        C.sort_once(*self._primary(), *b, self.cell_start, self.fill, self.order, self.grid_f,
+                    self.ncx, self.ncy)
+        self._swap_arrays((*b, *self._primary()))
+
+    def _primary(self):
+        return (self.x, self.y, self.vx, self.vy, self.rho, self.m, self.kind, self.pid, self.cell,
+                self.vx0, self.vy0, self.rho0)
+
+    def evaluate(self):
+        """Sort, density stage, EOS and forces at the current state (no time advance)."""
+        comp = self.compiled
+        self.sort()
+        if comp.with_summation:
+            comp.summation_loop(self.x, self.y, self.m, self.kind, self.rho, self.cell, self.cell_start,
+                                self.ncx, self.ncy, self.prm)
+        comp.eos_loop(self.rho, self.p, self.prm)
+        comp.force_loop(self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.cell,
+                        self.cell_start, self.ncx, self.ncy, self.ax, self.ay, self.drho, self.prm)
+        fl = self.kind == P.FLUID
+        self.info[6] = float(np.max(self.vx[fl] ** 2 + self.vy[fl] ** 2, initial=0.0))
+        self.info[7] = float(np.max(self.ax[fl] ** 2 + self.ay[fl] ** 2, initial=0.0))
+
+    def _advance(self, t_stop: float, max_steps: int = 2**62):
+        b = self.buf
+        out = self.compiled.advance(
+            self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.pid,
+            self.ax, self.ay, self.drho, self.cell, self.vx0, self.vy0, self.rho0, *b, self.cell_start, self.fill, self.order,
+            self.grid_f, self.ncx, self.ncy, self.prm, self.dom, self.solid, self.solid_f,
+            self.t, t_stop, self.dt_floor, max_steps, self.info, self.res)
+        self._swap_arrays(out)
+        self.t = float(self.info[0])
+        return int(self.info[1]), int(self.info[2])
+
+    def warm_up(self):
+        """Compile everything on a copy-free zero-length advance (excluded from timings)."""
+        t0 = time.perf_counter()
+        self.evaluate()
+        self._advance(self.t)  # t_stop == t: compiles, takes no step
+        interpolator(self.kernel)(np.zeros(1), np.zeros(1), self.x, self.y, self.vx, self.vy, self.rho,
+                                  self.p, self.m, self.kind, self.cell_start, self.grid_f, self.ncx,
+                                  self.ncy, self.prm, np.zeros((1, 5)))
+        self.stats.compile_seconds += time.perf_counter() - t0
+
+    # ------------------------------------------------------------------------------------------
+    def snapshot(self) -> dict:
+        return {k: getattr(self, k).copy() for k in ("x", "y", "vx", "vy", "rho", "p", "m", "kind", "pid")} | {"t": self.t}
+
+    def diagnose(self, code: int) -> dict:
+        k = int(self.info[3])
+        name = C.GUARD_NAMES.get(code, f"guard {code}")
+        if code == C.DT_COLLAPSE:
+            msg = (f"{name}: dt = {self.info[4]:.3g} s fell below {self.dt_floor:.3g} s (1e-4 of the "
+                   f"initial estimate) at t = {self.t:.6g} s; max |v| = {math.sqrt(self.info[6]):.3g} m/s, "
+                   f"max |a| = {math.sqrt(self.info[7]):.3g} m/s^2")
+            return {"criterion": name, "t": self.t, "message": msg}
+        pos = (float(self.x[k]), float(self.y[k])) if k >= 0 else (math.nan, math.nan)
+        detail = ""
+        if code == C.DENSITY:
+            detail = (f" |rho/rho0 - 1| = {self.info[4]:.3g} > limit "
+                      f"{self.scene.numerics.max_density_deviation:g} (numerics.max_density_deviation)")
+        elif code == C.LEFT_DOMAIN:
+            detail = f" outside the domain {self.scene.geometry.domain.lower}-{self.scene.geometry.domain.upper}"
+        elif code == C.NONFINITE:
+            detail = f" (v = ({self.vx[k]:.3g}, {self.vy[k]:.3g}) m/s, rho = {self.rho[k]:.4g})"
+        msg = (f"unstable: {name} at t = {self.t:.6g} s, fluid particle {int(self.pid[k])} at "
+               f"({pos[0]:.5g}, {pos[1]:.5g}) m:{detail}")
+        return {"criterion": name, "t": self.t, "particle": int(self.pid[k]), "position": pos,
+                "value": float(self.info[4]), "message": msg}
+
+    def run(self, end_time: float | None = None, events: Iterable[float] = (),
+            observers: Iterable[Callable] = (), progress: Callable | None = None) -> RunStats:
+        """Advance to ``end_time`` (default: the scene's), stopping at each event time to call the
+        observers ``f(sim)``. On a guard failure the last good state (the previous event) is kept
+        in ``self.last_good`` and :class:`SimulationUnstable` is raised."""
+        end = self.scene.numerics.end_time if end_time is None else end_time
+        if self.stats.steps == 0 and self.stats.compile_seconds == 0.0:
+            self.warm_up()
+        stops = sorted({float(t) for t in events if self.t < t <= end + 1e-12} | {end})
+        observers = list(observers)
+        if self.t == 0.0:
+            for ob in observers:
+                ob(self)
+        self.last_good = self.snapshot()
+        for t_stop in stops:
+            n_now = self.x.size
+            t0 = time.perf_counter()
+            steps, code = self._advance(t_stop)
+            self.stats.wall_seconds += time.perf_counter() - t0
+            self.stats.steps += steps
+            self.stats.particle_steps += steps * n_now
+            self.stats.t = self.t
+            if steps:
+                self.stats.dt_min = min(self.stats.dt_min, float(self.info[5]) if code == 0 else self.stats.dt_min)
+                self.stats.dt_max = max(self.stats.dt_max, float(self.info[5]))
+            self.stats.max_density_deviation = max(self.stats.max_density_deviation, float(self.info[8]))
+            if code != C.OK:
+                raise SimulationUnstable(self.diagnose(code))
+            for ob in observers:
+                ob(self)
+            if progress is not None:
+                progress(self)
+            self.last_good = self.snapshot()
+        return self.stats
+
+    # ------------------------------------------------------------------------------------------
+    def interpolate(self, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+        """(phi, u, v, p, S_f) at points, from the current (cell-sorted) state."""
+        out = np.zeros((len(px), 5))
+        interpolator(self.kernel)(np.ascontiguousarray(px, float), np.ascontiguousarray(py, float),
+                                  self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind,
+                                  self.cell_start, self.grid_f, self.ncx, self.ncy, self.prm, out)
+        return out
+
+    def effect_names(self) -> list[str]:
+        return [e.name for e in self.effects]
+
+    def mass(self) -> float:
+        return float(self.m[self.kind == P.FLUID].sum())
