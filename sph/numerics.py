@@ -103,7 +103,8 @@ def derive(scene: Scene, particles=None) -> SphNumerics:
 
 def grid_for(scene: Scene, particles, support: float):
     """Cell-list grid: cell size = kernel support, covering the domain and every wall particle."""
-    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    from .solver import guard_box
+    x0, y0, x1, y1 = guard_box(scene)
     xs = np.concatenate([particles.x, [x0, x1]])
     ys = np.concatenate([particles.y, [y0, y1]])
     margin = support

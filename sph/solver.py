@@ -24,6 +24,14 @@ from .particles import Particles, make_particles
 from .sampling import interpolator
 
 
+def lattice_kernel_sum(kernel, h: float, dx: float) -> float:
+    """sum_j W(|x_i - x_j|, h) over a square lattice of spacing dx [1/m^2]."""
+    k = int(math.ceil(kernel.support * h / dx)) + 1
+    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
+    q = np.hypot(i, j).ravel() * dx / h
+    return kernel.norm2d / h**2 * sum(kernel.w(float(v)) for v in q)
+
+
 class SimulationUnstable(RuntimeError):
     """A guard stopped the run; ``diagnosis`` says which criterion, when, where."""
 
@@ -83,6 +91,29 @@ def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray
     return solid, np.array([ox, oy, 1.0 / cs])
 
 
+def guard_box(scene: Scene) -> np.ndarray:
+    """(x0, y0, x1, y1) a fluid particle must stay in: the domain, except that a side holding an
+    atmosphere opening is moved out by the domain's size (a splash through the open top of a tank
+    falls back; it has not left)."""
+    from scenes.model import OpeningKind
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    box = [x0, y0, x1, y1]
+    wx, wy = x1 - x0, y1 - y0
+    for op in scene.geometry.openings:
+        if op.kind is not OpeningKind.atmosphere:
+            continue
+        (ax, ay), (bx, by) = op.start, op.end
+        if abs(ay - y1) < 1e-9 and abs(by - y1) < 1e-9:
+            box[3] = y1 + wy
+        elif abs(ay - y0) < 1e-9 and abs(by - y0) < 1e-9:
+            box[1] = y0 - wy
+        elif abs(ax - x1) < 1e-9 and abs(bx - x1) < 1e-9:
+            box[2] = x1 + wx
+        elif abs(ax - x0) < 1e-9 and abs(bx - x0) < 1e-9:
+            box[0] = x0 - wx
+    return np.array(box)
+
+
 class Simulation:
     """One SPH run of a scene. ``state`` arrays are cell-sorted and change order every step;
     ``pid`` keeps each particle's identity."""
@@ -96,6 +127,11 @@ class Simulation:
         from .numerics import speed_of_sound
         c0, _ = speed_of_sound(scene)
         self.particles: Particles = make_particles(scene, c0, self.kernel.support * h)
+        if scene.effects.summation_density is not None:
+            # summation on the initial lattice must give rho0 exactly, or the bulk starts with a
+            # spurious pressure (0.34 % density = 2 kPa for the paper's dam break)
+            fl = self.particles.kind == P.FLUID
+            self.particles.m[fl] = scene.fluid.rho0 / lattice_kernel_sum(self.kernel, h, n.dx)
         self.num = derive(scene, self.particles)
         self.compiled = C.compose(self.kernel.name, self.effects, eos_function(scene.effects.tait_eos),
                                   with_summation=scene.effects.summation_density is not None)
@@ -155,8 +191,7 @@ class Simulation:
         self.cell_start = np.zeros(ncx * ncy + 1, np.int64)
         self.fill = np.zeros(ncx * ncy, np.int64)
         self.order = np.zeros(n, np.int64)
-        (x0, y0), (x1, y1) = self.scene.geometry.domain.lower, self.scene.geometry.domain.upper
-        self.dom = np.array([x0, y0, x1, y1])
+        self.dom = guard_box(self.scene)
         self.solid, self.solid_f = solid_raster(self.scene, self.num)
 
     # ------------------------------------------------------------------------------------------

@@ -1,0 +1,103 @@
+"""Dam break against Martin & Moyce (1952): one report for any solver's front and height series.
+
+Definitions (the same for SPH and VOF): the surge front z(t) is the largest x of fluid in the
+scene's front band (SPH: fluid particles; VOF: cells with alpha.water >= 0.5); the residual
+column height eta(t) is the wetted depth of the section named ``column`` (the vertical integral
+of the fluid fraction, SPH kernel-interpolated, VOF alpha.water). Deviations are
+(simulated - experiment) / experiment, both curves interpolated linearly.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .experiments import MartinMoyce, front_to_dimensionless, height_to_dimensionless, relative_deviation
+
+FRONT_T = (1.0, 2.0, 3.0)
+HEIGHT_TAU_MAX = 3.0
+
+
+def deviations(t, front, height, L: float, g: float) -> dict:
+    mm = MartinMoyce.load()
+    ok = np.isfinite(front)
+    T, Z = front_to_dimensionless(np.asarray(t)[ok], np.asarray(front)[ok], L, g)
+    tau, H = height_to_dimensionless(np.asarray(t), np.asarray(height), L, g)
+    at_T = [x for x in FRONT_T if len(T) and T.max() >= x]
+    dev_f = relative_deviation(T, Z, mm.T_front, mm.Z_front, at_T) if at_T else np.array([])
+    at_tau = mm.tau_height[(mm.tau_height <= min(HEIGHT_TAU_MAX, tau.max() if len(tau) else 0))]
+    dev_h = relative_deviation(tau, H, mm.tau_height, mm.H_height, at_tau) if len(at_tau) else np.array([])
+    # the front over the whole tabulated range T in [1, 3] (table points), for the 15 % criterion
+    tab = mm.T_front[(mm.T_front >= 1.0) & (mm.T_front <= 3.0) & (mm.T_front <= (T.max() if len(T) else 0))]
+    dev_f_tab = relative_deviation(T, Z, mm.T_front, mm.Z_front, tab) if len(tab) else np.array([])
+    return {
+        "T": T, "Z": Z, "tau": tau, "H": H, "mm": mm,
+        "front_deviation": {f"T={x:g}": float(d) for x, d in zip(at_T, dev_f)},
+        "front_max_abs_deviation_T_1_3": float(np.max(np.abs(dev_f_tab))) if len(dev_f_tab) else None,
+        "height_deviation": {f"tau={x:g}": float(d) for x, d in zip(at_tau, dev_h)},
+        "height_max_abs_deviation_tau_le_3": float(np.max(np.abs(dev_h))) if len(dev_h) else None,
+    }
+
+
+def report(series: dict[str, dict], scene, out: Path) -> dict:
+    """Write martin_moyce.csv and martin_moyce.png for one or more solvers' series
+    ``{label: {"t", "front", "height"}}``; return each label's deviations."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    L = scene.reference.length
+    g = math.hypot(*scene.fluid.g)
+    results = {label: deviations(s["t"], s["front"], s["height"], L, g) for label, s in series.items()}
+    with open(out / "martin_moyce.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["solver", "t_s", "front_m", "height_m", "T", "Z", "tau", "H"])
+        for label, s in series.items():
+            t, f, h = (np.asarray(s[k]) for k in ("t", "front", "height"))
+            for k in range(len(t)):
+                w.writerow([label, f"{t[k]:.6g}", f"{f[k]:.6g}", f"{h[k]:.6g}",
+                            f"{t[k] * math.sqrt(2 * g / L):.5g}", f"{f[k] / L:.5g}",
+                            f"{t[k] * math.sqrt(g / L):.5g}", f"{h[k] / (2 * L):.5g}"])
+    _plot(out / "martin_moyce.png", results, scene)
+    return {label: {k: v for k, v in r.items() if k not in ("T", "Z", "tau", "H", "mm")}
+            for label, r in results.items()} | {"files": ["martin_moyce.csv", "martin_moyce.png"],
+                                                "source": MartinMoyce.source}
+
+
+def _plot(path: Path, results: dict, scene) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    mm = next(iter(results.values()))["mm"]
+    for label, r in results.items():
+        a.plot(r["T"], r["Z"], "-", label=label)
+        b.plot(r["tau"], r["H"], "-", label=label)
+    a.plot(mm.T_front, mm.Z_front, "ko", mfc="none", label="Martin & Moyce (1952)")
+    b.plot(mm.tau_height, mm.H_height, "ko", mfc="none", label="Martin & Moyce (1952)")
+    a.set(xlabel=r"$T = t\sqrt{2g/L}$", ylabel=r"$Z = z/L$", title="surge front", xlim=(0, 4))
+    b.set(xlabel=r"$\tau = t\sqrt{g/L}$", ylabel=r"$H = \eta/(2L)$", title="residual column height",
+          xlim=(0, 6))
+    a.legend()
+    b.legend()
+    fig.suptitle(f"{scene.name} ({scene.preset or 'default'}): L = {scene.reference.length} m")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def sph_series(run: Path) -> dict:
+    """Front and column-height series of an SPH run folder."""
+    run = Path(run)
+    fr = _read(run / "fronts.csv")
+    se = _read(run / "sections.csv")
+    t = np.array([float(r["t"]) for r in fr if r["front"] == "surge"])
+    front = np.array([float(r["x"]) for r in fr if r["front"] == "surge"])
+    th = {float(r["t"]): float(r["depth"]) for r in se if r["section"] == "column"}
+    height = np.array([th.get(v, np.nan) for v in t])
+    return {"t": t, "front": front, "height": height}
+
+
+def _read(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))

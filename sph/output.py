@@ -1,0 +1,219 @@
+"""Run a scene with SPH and write its outputs, atomically.
+
+The output folder holds, when complete:
+
+- ``particles.pvd`` and ``particles/particles_NNNN.vtu`` (meshio): position, velocity, gauge
+  pressure (Tait p, 0 at rho0, as the paper's), density, kind (0 fluid, 1 wall), id;
+- ``sections.csv`` (t, section, x, depth, mean_u, max_u, q), ``probes.csv`` (t, probe, x, y, phi,
+  u, v, p), ``fronts.csv`` (t, front, x), sampled every ``outputs.sample_interval``;
+- ``meta.json``: status, resolved scene, derived numerics, the effects that ran (with equation and
+  reference), code version, steps, wall and compile time, throughput, mass balance.
+
+It is written to a temporary folder and renamed when done, so it appears complete or not at all.
+A run stopped by a guard still completes its folder, with ``status = "unstable"``, the diagnosis
+and ``last_good.vtu``; then :class:`sph.solver.SimulationUnstable` is raised to the caller.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import meshio
+import numpy as np
+
+from scenes import code_version, scene_hash, scene_to_dict
+from scenes.model import Scene
+from scenes.provenance import atomic_folder, write_json
+
+from .compose import threads
+from .effects.base import FLUID
+from .sampling import front_position, section_quantities
+from .solver import Simulation, SimulationUnstable
+
+
+def output_times(scene: Scene) -> list[float]:
+    o, end = scene.outputs, scene.numerics.end_time
+    if o.times:
+        return sorted(set(o.times) | {0.0})
+    if o.interval > 0:
+        n = int(math.floor(end / o.interval + 1e-9))
+        return [round(k * o.interval, 12) for k in range(n + 1)] + ([end] if n * o.interval < end - 1e-9 else [])
+    return [0.0, end]
+
+
+def sample_times(scene: Scene) -> list[float]:
+    dt, end = scene.outputs.sample_interval, scene.numerics.end_time
+    n = int(math.floor(end / dt + 1e-9))
+    return [round(k * dt, 12) for k in range(1, n + 1)]
+
+
+def write_vtu(path: Path, state: dict) -> None:
+    n = len(state["x"])
+    pts = np.column_stack([state["x"], state["y"], np.zeros(n)])
+    vel = np.column_stack([state["vx"], state["vy"], np.zeros(n)])
+    mesh = meshio.Mesh(pts, [("vertex", np.arange(n).reshape(-1, 1))],
+                       point_data={"velocity": vel, "pressure": state["p"], "density": state["rho"],
+                                   "kind": state["kind"].astype(np.int32),
+                                   "id": state["pid"].astype(np.int64)})
+    meshio.write(path, mesh, file_format="vtu")
+
+
+def write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
+    lines = ['<?xml version="1.0"?>',
+             '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">', "  <Collection>"]
+    lines += [f'    <DataSet timestep="{t:.10g}" group="" part="0" file={quoteattr(f)}/>' for t, f in entries]
+    lines += ["  </Collection>", "</VTKFile>", ""]
+    path.write_text("\n".join(lines))
+
+
+class FieldWriter:
+    """Writes a VTU at each output time (an observer)."""
+
+    def __init__(self, folder: Path, times: list[float]):
+        self.folder = folder
+        self.times = times
+        self.entries: list[tuple[float, str]] = []
+        (folder / "particles").mkdir(parents=True, exist_ok=True)
+
+    def __call__(self, sim: Simulation) -> None:
+        if not any(abs(sim.t - t) < 1e-9 for t in self.times):
+            return
+        name = f"particles/particles_{len(self.entries):04d}.vtu"
+        write_vtu(self.folder / name, sim.snapshot())
+        self.entries.append((sim.t, name))
+
+
+class Sampler:
+    """Sections, probes and fronts at every sampling time (an observer)."""
+
+    def __init__(self, scene: Scene, ds: float):
+        self.scene = scene
+        self.ds = ds
+        self.sections, self.probes, self.fronts = [], [], []
+        (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+        self.lines = []
+        for s in scene.outputs.sections:
+            lo = y0 if s.y_min is None else s.y_min
+            hi = y1 if s.y_max is None else s.y_max
+            n = max(1, int(math.ceil((hi - lo) / ds)))
+            ys = lo + (np.arange(n) + 0.5) * (hi - lo) / n
+            self.lines.append((s, ys, (hi - lo) / n))
+
+    def __call__(self, sim: Simulation) -> None:
+        t = sim.t
+        for s, ys, dy in self.lines:
+            out = sim.interpolate(np.full(len(ys), s.x), ys)
+            q = section_quantities(out[:, 0], out[:, 1], dy)
+            self.sections.append((t, s.name, s.x, q["depth"], q["mean_u"], q["max_u"], q["q"]))
+        if self.scene.outputs.probes:
+            pts = np.array([p.point for p in self.scene.outputs.probes])
+            out = sim.interpolate(pts[:, 0], pts[:, 1])
+            for p, row in zip(self.scene.outputs.probes, out):
+                self.probes.append((t, p.name, p.point[0], p.point[1], row[0], row[1], row[2], row[3]))
+        for f in self.scene.outputs.fronts:
+            self.fronts.append((t, f.name, front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
+
+    def write(self, folder: Path) -> None:
+        _csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
+        _csv(folder / "probes.csv", ["t", "probe", "x", "y", "phi", "u", "v", "p"], self.probes)
+        _csv(folder / "fronts.csv", ["t", "front", "x"], self.fronts)
+
+
+def _csv(path: Path, header: list[str], rows: list[tuple]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
+
+
+class Progress:
+    """A tqdm bar over simulated time (t, dt, ETA); nothing when quiet or not on a terminal."""
+
+    def __init__(self, end: float, quiet: bool):
+        self.bar = None
+        if not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=end, unit="s", unit_scale=False, desc="SPH", dynamic_ncols=True,
+                            bar_format="{l_bar}{bar}| t={n:.3f}/{total:.3f} s [{elapsed}<{remaining}]{postfix}")
+
+    def __call__(self, sim: Simulation) -> None:
+        if self.bar is not None:
+            self.bar.update(sim.t - self.bar.n)
+            self.bar.set_postfix_str(f"dt={sim.info[5]:.2e} s, {sim.stats.throughput() / 1e6:.2f} M particle-steps/s")
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def effects_record(sim: Simulation) -> list[dict]:
+    out = []
+    for e in sim.effects:
+        params = getattr(sim.scene.effects, e.name)
+        out.append({"name": e.name, "equation": e.summary, "reference": e.reference,
+                    "params": scene_to_dict(params),
+                    "compiled": [f.__name__ for f in e.compiled_functions()]})
+    return out
+
+
+def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None = None) -> dict:
+    """Run the scene and write the output folder; return meta.json's content."""
+    out = Path(out)
+    t_start = time.perf_counter()
+    sim = sim or Simulation(scene)
+    times = output_times(scene)
+    samples = sample_times(scene)
+    status, diagnosis = "ok", None
+    with atomic_folder(out) as tmp:
+        fields = FieldWriter(tmp, times)
+        sampler = Sampler(scene, ds=scene.numerics.dx / 2)
+        progress = Progress(scene.numerics.end_time, quiet)
+        m0 = sim.mass()
+        try:
+            sim.run(events=sorted(set(times) | set(samples)), observers=[fields, sampler], progress=progress)
+        except SimulationUnstable as err:
+            status, diagnosis = "unstable", err.diagnosis
+            write_vtu(tmp / "last_good.vtu", sim.last_good)
+            diagnosis["last_good"] = {"t": sim.last_good["t"], "file": "last_good.vtu"}
+        finally:
+            progress.close()
+        write_pvd(tmp / "particles.pvd", fields.entries)
+        sampler.write(tmp)
+        st = sim.stats
+        meta = {
+            "solver": "sph",
+            "status": status,
+            "diagnosis": diagnosis,
+            "scene": scene_to_dict(scene),
+            "scene_hash": scene_hash(scene),
+            "preset": scene.preset,
+            "numerics": sim.num.as_dict(),
+            "effects": effects_record(sim),
+            "code_version": code_version(),
+            "python": platform.python_version(),
+            "threads": threads(),
+            "particles": {"fluid": sim.num.n_fluid, "wall": sim.num.n_wall, "total": sim.x.size},
+            "steps": st.steps,
+            "t_end": st.t,
+            "dt_min": st.dt_min if st.steps else None,
+            "dt_max": st.dt_max,
+            "max_density_deviation": st.max_density_deviation,
+            "mass_initial": m0,
+            "mass_final": sim.mass(),
+            "compile_seconds": st.compile_seconds,
+            "solver_seconds": st.wall_seconds,
+            "wall_seconds": time.perf_counter() - t_start,
+            "particle_steps_per_second": st.throughput(),
+            "outputs": {"fields": [f for _, f in fields.entries], "times": [t for t, _ in fields.entries],
+                        "series": ["sections.csv", "probes.csv", "fronts.csv"]},
+        }
+        write_json(tmp / "meta.json", meta)
+    if status != "ok":
+        raise SimulationUnstable(diagnosis)
+    return meta

@@ -1,0 +1,1 @@
+"""sphvof: free-surface hydraulics with SPH and interFoam (VOF) on one scene, compared."""

@@ -1,0 +1,227 @@
+"""The ``sphvof`` command line: argument parsing and messages, nothing else.
+
+User mistakes (a bad scene, a bad value) print one message naming the key, the value and what is
+allowed, and exit with status 2; an unstable run prints its diagnosis and exits with 3; an
+OpenFOAM failure exits with 4. No traceback for any of them.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+EXIT_USER, EXIT_UNSTABLE, EXIT_FOAM = 2, 3, 4
+
+
+def _scene_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", metavar="SCENE", help="a built-in scene name (see `sphvof scenes`) or a TOML file")
+    p.add_argument("--preset", default=None, help="a preset of the scene (default: its default_preset)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a dotted key of the scene file, e.g. numerics.dx=0.002 "
+                        "(effects.NAME=off removes an effect); repeatable")
+
+
+def _load(args):
+    from scenes import load_scene
+    return load_scene(args.scene, preset=args.preset, overrides=args.overrides)
+
+
+def _default_out(scene, solver: str) -> Path:
+    tag = scene.name + (f"_{scene.preset}" if scene.preset and scene.preset != "modern" else "")
+    return Path("runs") / tag / solver
+
+
+def _say(args, text: str) -> None:
+    if not getattr(args, "quiet", False):
+        print(text)
+
+
+# ----------------------------------------------------------------------------------------------
+def cmd_check(args) -> int:
+    from sph.numerics import derive
+    scene = _load(args)
+    num = derive(scene)
+    print(f"scene {scene.name!r} (preset {scene.preset or '-'}): valid")
+    print(f"  effects        : {', '.join(scene.effects.enabled())}")
+    print(f"  kernel         : {num.kernel}, dx = {num.dx:g} m, h = {num.h:.4g} m, support = {num.support:.4g} m")
+    print(f"  c0             : {num.c0:.4g} m/s (reference speed {num.reference_speed:.4g} m/s), B = {num.B:.4g} Pa")
+    print(f"  particle mass  : {num.particle_mass:.4g} kg/m (per unit width)")
+    print(f"  particles      : {num.n_fluid} fluid + {num.n_wall} wall = {num.n_fluid + num.n_wall}")
+    for name, val in num.dt_limits.items():
+        mark = "  <- binds" if name == num.dt_binding else ""
+        print(f"  dt limit {name:<9}: {val:.4g} s{mark}")
+    if num.dt_binding == "fixed":
+        print(f"  dt             : {num.dt:.4g} s (fixed)")
+    print(f"  estimated      : {num.estimated_steps} steps to t = {scene.numerics.end_time:g} s "
+          f"(dt ~ {num.dt:.3g} s), {num.estimated_memory_mb:.1f} MB")
+    for w in num.warnings:
+        print(f"  warning        : {w}")
+    return 0
+
+
+def _dam_break_report(scene, run: Path) -> dict | None:
+    if scene.reference is None or scene.reference.dataset != "martin_moyce_1952_n2":
+        return None
+    from compare import dam_break
+    res = dam_break.report({"SPH": dam_break.sph_series(run)}, scene, run)
+    return res
+
+
+def cmd_run(args) -> int:
+    scene = _load(args)
+    out = Path(args.out) if args.out else _default_out(scene, args.solver)
+    if args.solver == "foam":
+        import foam_cases
+        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
+        _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
+                   f"{meta.get('wall_seconds', 0):.1f} s wall -> {out}")
+        return 0
+    from sph.output import run_sph
+    meta = run_sph(scene, out, quiet=args.quiet)
+    _say(args, f"SPH {scene.name} ({scene.preset or '-'}): {meta['particles']['total']} particles, "
+               f"{meta['steps']} steps, {meta['solver_seconds']:.1f} s solver + {meta['compile_seconds']:.1f} s "
+               f"compile, {meta['particle_steps_per_second'] / 1e6:.2f} M particle-steps/s -> {out}")
+    rep = _dam_break_report(scene, out)
+    if rep:
+        d = rep["SPH"]
+        fr = ", ".join(f"{k} {v:+.1%}" for k, v in d["front_deviation"].items())
+        _say(args, f"Martin & Moyce: front {fr}; height max |dev| (tau <= 3) "
+                   f"{d['height_max_abs_deviation_tau_le_3']:.1%} -> {out / 'martin_moyce.png'}")
+    return 0
+
+
+def cmd_foam_write(args) -> int:
+    import foam_cases
+    scene = _load(args)
+    out = Path(args.out) if args.out else _default_out(scene, "foam")
+    case = foam_cases.write_case(scene, out, cell=args.cell)
+    print(f"wrote OpenFOAM case {case}")
+    return 0
+
+
+def cmd_foam_run(args) -> int:
+    import foam_cases
+    if foam_cases.is_case(args.scene):
+        meta = foam_cases.run_case(Path(args.scene), np=args.np, quiet=args.quiet)
+        out = Path(args.scene)
+    else:
+        scene = _load(args)
+        out = Path(args.out) if args.out else _default_out(scene, "foam")
+        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
+    _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
+               f"{meta.get('wall_seconds', 0):.1f} s wall -> {out}")
+    return 0
+
+
+def cmd_doctor(args) -> int:
+    import foam_cases
+    rows = foam_cases.doctor()
+    from numba import config, get_num_threads
+    rows.append(("numba", True, f"{get_num_threads()} threads, layer {config.THREADING_LAYER}"))
+    width = max(len(r[0]) for r in rows)
+    for name, ok, detail in rows:
+        print(f"{'ok ' if ok else 'NO '} {name:<{width}}  {detail}")
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    from scenes import builtin_names, load_scene
+    for name in builtin_names():
+        print(f"{name:<20} {load_scene(name).description}")
+    return 0
+
+
+def cmd_effects(args) -> int:
+    from sph.effects import catalogue
+    for e in catalogue():
+        print(f"{e['name']:<30} {e['summary']}\n{'':<30} {e['reference']}")
+    return 0
+
+
+# ----------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="sphvof", description="Free-surface flows with SPH and interFoam (VOF), "
+                                 "on one scene, compared.")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="run a scene with SPH (default) or interFoam",
+                       description="Run a scene and write its output folder (atomically).")
+    _scene_args(p)
+    p.add_argument("--solver", choices=("sph", "foam"), default="sph")
+    p.add_argument("--out", default=None, help="output folder (default runs/SCENE[_PRESET]/SOLVER)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--cell", type=float, default=None, help="VOF cell size [m] (default from the scene's dx)")
+    p.add_argument("--np", type=int, default=1, help="VOF MPI processes (default 1: serial)")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("check", help="validate a scene and print its derived numerics",
+                       description="Validate a scene without running it; print h, c0, mass, counts, "
+                                   "dt limits, steps and memory.")
+    _scene_args(p)
+    p.set_defaults(func=cmd_check)
+
+    pf = sub.add_parser("foam", help="write or run the interFoam case of a scene",
+                        description="OpenFOAM (interFoam) cases of sphvof scenes.")
+    fsub = pf.add_subparsers(dest="foam_command", required=True, metavar="ACTION")
+    p = fsub.add_parser("write", help="write the case directory", description="Write a standard OpenFOAM case.")
+    _scene_args(p)
+    p.add_argument("--cell", type=float, default=None, help="cell size [m]")
+    p.add_argument("--out", default=None, help="case folder")
+    p.set_defaults(func=cmd_foam_write)
+    p = fsub.add_parser("run", help="run a case folder, or write and run a scene",
+                        description="Run CASE (an OpenFOAM case folder) or write and run SCENE.")
+    _scene_args(p)
+    p.add_argument("--cell", type=float, default=None, help="cell size [m] (SCENE only)")
+    p.add_argument("--out", default=None, help="case folder (SCENE only)")
+    p.add_argument("--np", type=int, default=1, help="MPI processes")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_foam_run)
+
+    # `sphvof compare` lives with the comparison (compare/commands.py: add_parser(sub))
+    try:
+        from compare import commands as compare_commands
+    except ImportError:
+        compare_commands = None
+    if compare_commands is not None:
+        compare_commands.add_parser(sub)
+
+    p = sub.add_parser("doctor", help="state of OpenFOAM, gmsh, MPI and numba",
+                       description="Print the state of every external piece.")
+    p.set_defaults(func=cmd_doctor)
+    p = sub.add_parser("scenes", help="list the built-in scenes", description="List the built-in scenes.")
+    p.set_defaults(func=cmd_scenes)
+    p = sub.add_parser("effects", help="list the SPH effects with equations and references",
+                       description="The physics catalogue.")
+    p.set_defaults(func=cmd_effects)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from scenes import SceneError
+    from sph.solver import SimulationUnstable
+    try:
+        from foam_cases import FoamError
+    except ImportError:  # pragma: no cover
+        FoamError = RuntimeError
+    try:
+        return args.func(args)
+    except SceneError as err:
+        print(f"sphvof: error: {err}", file=sys.stderr)
+        return EXIT_USER
+    except SimulationUnstable as err:
+        print(f"sphvof: {err}", file=sys.stderr)
+        return EXIT_UNSTABLE
+    except FoamError as err:
+        print(f"sphvof: OpenFOAM: {err}", file=sys.stderr)
+        return EXIT_FOAM
+    except KeyboardInterrupt:
+        print("sphvof: interrupted; no output folder was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

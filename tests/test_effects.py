@@ -1,0 +1,142 @@
+"""Each effect on a handful of particles, with jit on: momentum conservation, artificial viscosity
+only for approaching pairs, free fall, continuity, the EOS, the repulsive force law."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scenes import scene_from_dict
+from sph.effects.base import FLUID
+from sph.solver import Simulation
+
+
+def block_scene(effects: dict, n=8, dx=0.01, walls=False, **numerics) -> dict:
+    d = {
+        "name": "block",
+        "geometry": {"domain": {"lower": [-1.0, -1.0], "upper": [1.0, 1.0]}, "walls": [],
+                     "water": [{"name": "b", "polygon": [[0, 0], [n * dx, 0], [n * dx, n * dx], [0, n * dx]]}]},
+        "effects": effects,
+        "numerics": {"dx": dx, "end_time": 0.01, "c0": 10.0} | numerics,
+        "fluid": {"g": [0.0, -9.81]},
+    }
+    return d
+
+
+BASE = {"tait_eos": {}, "continuity_density": {}}
+
+
+@pytest.fixture(scope="module")
+def disturbed():
+    """A block with random velocities and densities; all pair effects on, no gravity, no walls."""
+    def make(effects):
+        sim = Simulation(scene_from_dict(block_scene(effects)))
+        rng = np.random.default_rng(1)
+        sim.vx[:] = rng.normal(0, 0.5, sim.x.size)
+        sim.vy[:] = rng.normal(0, 0.5, sim.x.size)
+        sim.rho[:] = 1000 * (1 + rng.normal(0, 0.01, sim.x.size))
+        sim.x[:] += rng.normal(0, 0.001, sim.x.size)
+        return sim
+    return make
+
+
+@pytest.mark.parametrize("extra", [{}, {"monaghan_viscosity": {"alpha": 1.0, "beta": 1.0}},
+                                   {"laminar_viscosity": {}}])
+def test_pair_forces_conserve_momentum(disturbed, extra):
+    sim = disturbed(BASE | extra)
+    sim.evaluate()
+    fx, fy = np.sum(sim.m * sim.ax), np.sum(sim.m * sim.ay)
+    scale = np.sum(sim.m * np.hypot(sim.ax, sim.ay))
+    assert abs(fx) < 1e-10 * scale and abs(fy) < 1e-10 * scale
+    # continuity conserves mass rate: sum_i drho_i V_i is not zero in general, but the pair terms of
+    # sum m_i drho_i / rho_i are antisymmetric only for rho_i = rho_j; check the momentum only
+
+
+def test_artificial_viscosity_vanishes_for_separating_pairs(disturbed):
+    on = disturbed(BASE | {"monaghan_viscosity": {"alpha": 2.0, "beta": 2.0}})
+    off = disturbed(BASE)
+    for sim in (on, off):   # a uniform expansion: every pair separates
+        sim.vx[:] = 3.0 * sim.x
+        sim.vy[:] = 3.0 * sim.y
+        sim.evaluate()
+    order_on, order_off = np.argsort(on.pid), np.argsort(off.pid)
+    assert np.allclose(on.ax[order_on], off.ax[order_off], rtol=0, atol=1e-9)
+    for sim in (on, off):   # a uniform compression: every pair approaches -> viscosity acts
+        sim.vx[:] = -3.0 * sim.x
+        sim.vy[:] = -3.0 * sim.y
+        sim.evaluate()
+    assert not np.allclose(on.ax[np.argsort(on.pid)], off.ax[np.argsort(off.pid)], atol=1e-6)
+
+
+def test_viscosity_is_galilean_invariant_and_never_adds_energy(disturbed):
+    sim = disturbed(BASE | {"monaghan_viscosity": {"alpha": 1.0, "beta": 1.0}})
+    ref = disturbed(BASE)
+    for s in (sim, ref):
+        s.evaluate()
+    dvisc = sim.ax[np.argsort(sim.pid)] - ref.ax[np.argsort(ref.pid)], sim.ay[np.argsort(sim.pid)] - ref.ay[np.argsort(ref.pid)]
+    v = sim.vx[np.argsort(sim.pid)], sim.vy[np.argsort(sim.pid)]
+    m = sim.m[np.argsort(sim.pid)]
+    power = np.sum(m * (dvisc[0] * v[0] + dvisc[1] * v[1]))
+    assert power <= 1e-12
+    shifted = disturbed(BASE | {"monaghan_viscosity": {"alpha": 1.0, "beta": 1.0}})
+    shifted.vx[:] += 5.0
+    shifted.evaluate()
+    assert np.allclose(shifted.ax[np.argsort(shifted.pid)], sim.ax[np.argsort(sim.pid)], atol=1e-8)
+
+
+def test_continuity_is_zero_for_uniform_flow(disturbed):
+    sim = disturbed(BASE)
+    sim.vx[:] = 1.7
+    sim.vy[:] = -0.4
+    sim.evaluate()
+    assert np.abs(sim.drho).max() < 1e-9
+
+
+def test_free_fall_is_exact():
+    d = block_scene({"tait_eos": {}, "continuity_density": {}, "gravity": {}}, n=1, dt_mode="fixed", dt=1e-3)
+    d["numerics"]["end_time"] = 0.4
+    sim = Simulation(scene_from_dict(d))
+    y0 = sim.y.copy()
+    sim.run()
+    assert sim.t == pytest.approx(0.4)
+    assert sim.y[0] == pytest.approx(y0[0] - 0.5 * 9.81 * 0.4**2, abs=1e-12)
+    assert sim.vy[0] == pytest.approx(-9.81 * 0.4, abs=1e-12)
+
+
+def test_tait_eos_and_clamp():
+    from sph.effects.pressure import tait_pressure, tait_pressure_clamped
+    prm = np.zeros(32)
+    from sph.effects import base as P
+    prm[P.B], prm[P.RHO0], prm[P.GAMMA] = 1e5, 1000.0, 7.0
+    assert tait_pressure(1010.0, prm) == pytest.approx(1e5 * (1.01**7 - 1))
+    assert tait_pressure(990.0, prm) < 0 and tait_pressure_clamped(990.0, prm) == 0.0
+
+
+def test_repulsive_force_law_matches_equation_6():
+    """a = D[(r0/r)^n1 - (r0/r)^n2] x/r^2 for r < r0, else 0 (the paper's Fig. 1 is drawn with it)."""
+    from sph.effects.walls import liu_repulsion
+    prm = np.zeros(32)
+    off = 20
+    D, r0 = 1.0, 0.5
+    for n1, n2 in [(4, 2), (12, 4)]:
+        prm[off:off + 4] = D, r0, n1, n2
+        kind = np.array([FLUID, 1], np.int32)
+        z = np.zeros(2)
+        for r in (0.2, 0.4, 0.49, 0.5, 0.7):
+            ax, ay, _ = liu_repulsion(0, 1, r, 0.0, r * r, 0.0, 0.0, z, z, z, z, z, z, z, kind, prm, off)
+            expect = D * ((r0 / r) ** n1 - (r0 / r) ** n2) / r if r < r0 else 0.0
+            assert ax == pytest.approx(expect, rel=1e-12) and ay == 0.0
+
+
+def test_fourtakas_keeps_a_hydrostatic_column_still():
+    """On a hydrostatic density field the Molteni-Colagrossi term is not zero where the kernel is
+    truncated (free surface, edges: the one-sided sum of a linear field), so it drives a resting
+    column; with the hydrostatic part removed (Fourtakas) what is left is the curvature of the
+    Tait profile, of relative size rho0 g H / B = 5e-4 here: we require 100 times less."""
+    def drho(name):
+        d = block_scene({"tait_eos": {}, "continuity_density": {}, name: {"delta": 0.1}}, n=12, c0=100.0)
+        sim = Simulation(scene_from_dict(d))
+        depth = sim.y.max() - sim.y
+        sim.rho[:] = 1000 * (1 + 1000 * 9.81 * depth / sim.num.B) ** (1 / 7)
+        sim.evaluate()
+        return np.abs(sim.drho).max()
+    assert drho("fourtakas_diffusion") < 1e-2 * drho("molteni_colagrossi_diffusion")
