@@ -3,7 +3,8 @@ volume drift. Serial by default (the numbers in docs/foam.md come from this scri
 
     .venv/bin/python bench/bench_foam.py --cell 0.005 --cell 0.0025 --out runs/bench_foam
 
-Each run's case (with meta.json, comparison/front.csv, height.csv, martin_moyce.png) stays in
+Each run's case (with meta.json; compare.dam_break.foam_report writes comparison/front.csv,
+height.csv, martin_moyce.png) stays in
 OUT/dam_break_<cell>; a summary table is printed and written to OUT/summary.json.
 """
 from __future__ import annotations
@@ -16,6 +17,7 @@ from scenes import load_scene
 from scenes.provenance import write_json
 
 import foam_cases as fc
+from compare.dam_break import foam_report
 
 
 def main(argv=None) -> int:
@@ -32,7 +34,7 @@ def main(argv=None) -> int:
         case = args.out / f"dam_break_{cell * 1000:g}mm"
         fc.write_case(scene, case, cell=cell)
         meta = fc.run_case(case, np=args.np)
-        mm = meta.get("martin_moyce") or {}
+        mm = foam_report(case, scene)
         row = {"cell_m": cell, "cells": meta["cells"], "steps": meta["steps"],
                "wall_time_s": meta["wall_time_s"], "np": args.np,
                "volume_drift": meta["water_volume"]["drift"],

@@ -101,3 +101,38 @@ def sph_series(run: Path) -> dict:
 def _read(path: Path) -> list[dict]:
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+def foam_series(case: Path, scene=None) -> dict:
+    """Front and column-height series of an interFoam case (``foam_cases.front_and_height``:
+    the function-object line sets every ``outputs.sample_interval``)."""
+    from foam_cases import front_and_height
+    res = front_and_height(Path(case), scene)
+    return {"t": res["t"], "front": res["front"], "height": res["height"]}
+
+
+def foam_report(case: Path, scene, out: Path | None = None) -> dict:
+    """Martin & Moyce report of one interFoam case, as the VOF runner used to write it (moved
+    here from ``foam_cases.validation`` so that foam_cases does not import compare): writes
+    front.csv, height.csv, martin_moyce.csv and martin_moyce.png to ``out`` (default
+    ``case/comparison``) and returns the VOF deviations plus ``files`` and ``source``."""
+    case = Path(case)
+    out = Path(out) if out is not None else case / "comparison"
+    out.mkdir(parents=True, exist_ok=True)
+    s = foam_series(case, scene)
+    L, g = scene.reference.length, math.hypot(*scene.fluid.g)
+    ok = np.isfinite(s["front"])
+    T, Z = front_to_dimensionless(s["t"][ok], s["front"][ok], L, g)
+    tau, H = height_to_dimensionless(s["t"], s["height"], L, g)
+    with open(out / "front.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_s", "front_m", "T", "Z"])
+        w.writerows(zip(s["t"][ok], s["front"][ok], T, Z))
+    with open(out / "height.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_s", "height_m", "tau", "H"])
+        w.writerows(zip(s["t"], s["height"], tau, H))
+    rep = report({"interFoam (VOF)": s}, scene, out)
+    res = dict(rep["interFoam (VOF)"])
+    res.update(L=L, files=["front.csv", "height.csv"] + rep["files"], source=rep["source"])
+    return res

@@ -212,10 +212,6 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
         meta["water_volume"] = water_balance(case)
     except (OSError, ValueError, IndexError):
         meta["water_volume"] = None
-    if scene is not None and scene.reference is not None \
-            and scene.reference.dataset.startswith("martin_moyce"):
-        from .validation import dam_break_report
-        meta["martin_moyce"] = dam_break_report(case, scene, case / "comparison")
     write_json(case / "meta.json", meta)
     return meta
 

@@ -90,9 +90,11 @@ def test_dam_break_front_advances_and_volume_is_conserved(dam_case):
         assert meta[key], key
     assert meta["cells"] == 58 * 60 and meta["openfoam"].startswith("v1912")
     assert json.loads((case / "meta.json").read_text())["steps"] == meta["steps"]
+    from compare.dam_break import foam_report
+    mm = foam_report(case, scene)
     for f in ("front.csv", "height.csv", "martin_moyce.png"):
         assert (case / "comparison" / f).stat().st_size > 0
-    assert set(meta["martin_moyce"]["front_deviation"]) == {"T=1", "T=2"}
+    assert set(mm["front_deviation"]) == {"T=1", "T=2"}
 
 
 def test_reader_arrays_and_vtk(dam_case):

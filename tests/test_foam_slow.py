@@ -18,7 +18,8 @@ def test_dam_break_against_martin_moyce(tmp_path, cell):
     scene = load_scene("dam_break")
     case = fc.write_case(scene, tmp_path / "dam", cell=cell)
     meta = fc.run_case(case, quiet=True)
-    mm = meta["martin_moyce"]
+    from compare.dam_break import foam_report
+    mm = foam_report(case, scene)
     # VOF runs ahead of the experiment early on (the gate lifts in finite time): within 25 %
     assert set(mm["front_deviation"]) == {"T=1", "T=2", "T=3"}
     assert all(-0.05 < d < 0.25 for d in mm["front_deviation"].values()), mm["front_deviation"]
