@@ -1,0 +1,19 @@
+"""Comparison of SPH and VOF results on one scene: samplers, metrics, reports.
+
+Scripted use::
+
+    import compare
+    sph = compare.open_run("runs/dam_break/compare/sph/<key>")
+    vof = compare.open_run("runs/dam_break/compare/foam/<key>")
+    a, b = compare.sample(sph), compare.sample(vof)
+    print(compare.discrepancy(a["surge:front"], b["surge:front"]))
+
+See docs/compare.md for the definitions.
+"""
+from .metrics import discrepancy, fs_agreement, max_abs, relative_l2, rmse, time_lag
+from .results import FoamRun, Series, SPHRun, open_run, profiles, sample
+from .sampling import CellFrame, FrontBand, ParticleFrame, ProbePoint, SectionLine, scene_locations
+
+__all__ = ["CellFrame", "FoamRun", "FrontBand", "ParticleFrame", "ProbePoint", "SPHRun", "SectionLine",
+           "Series", "discrepancy", "fs_agreement", "max_abs", "open_run", "profiles", "relative_l2",
+           "rmse", "sample", "scene_locations", "time_lag"]

@@ -78,3 +78,37 @@ def relative_deviation(x_sim, y_sim, x_ref, y_ref, at) -> np.ndarray:
     ys = np.interp(at, x_sim, y_sim)
     yr = np.interp(at, x_ref, y_ref)
     return (ys - yr) / yr
+
+
+# ----------------------------------------------------------------------------------------------
+# reference series for the comparison report, in the scene's units (SI, scene coordinates)
+# ----------------------------------------------------------------------------------------------
+DATASETS = {"martin_moyce_1952_n2": "Martin & Moyce (1952)"}
+
+
+def reference_series(scene) -> dict:
+    """The experiment's series for ``scene`` as ``{"LOCATION:QUANTITY": compare.Series}`` (empty
+    when the scene carries no reference data, or the data are not found).
+
+    Martin & Moyce: the surge front x = z = Z L [m] of the scene's first front band against
+    t = T / sqrt(2 g / L), and the residual column height eta = 2 L H [m] as the wetted depth of
+    the section named ``column`` against t = tau / sqrt(g / L) (the column's back wall at x = 0)."""
+    from .results import Series
+    ref = scene.reference
+    if ref is None or ref.dataset not in DATASETS:
+        return {}
+    try:
+        mm = MartinMoyce.load()
+    except FileNotFoundError:
+        return {}
+    L, g = ref.length, math.hypot(*scene.fluid.g)
+    out = {}
+    meta = {"source": mm.source}
+    if scene.outputs.fronts:
+        name = scene.outputs.fronts[0].name
+        out[f"{name}:front"] = Series("experiment", name, "front", mm.T_front / math.sqrt(2 * g / L),
+                                      mm.Z_front * L, "m", meta)
+    if any(s.name == "column" for s in scene.outputs.sections):
+        out["column:depth"] = Series("experiment", "column", "depth", mm.tau_height / math.sqrt(g / L),
+                                     mm.H_height * 2 * L, "m", meta)
+    return out

@@ -1,0 +1,98 @@
+"""The comparison's quantities, defined once on a frame (:mod:`compare.sampling`) and so applied
+identically to SPH particles and VOF cells. All values SI.
+
+With phi the fluid fraction and u the horizontal velocity of a frame, on the section x = const,
+lo <= y <= hi (the column quadrature w_k of the frame):
+
+- wetted depth           d = int phi dy                          [m]
+- unit discharge         q = int phi u dy                        [m^2/s]
+- section-mean velocity  U = q / d  (0 where d = 0)              [m/s]
+- maximum velocity       max u over the points with phi >= 1/2   [m/s]
+
+Free-surface profile: the depth d(x) of the columns x_i over the whole domain height, and the
+elevation eta(x) = z_b(x) + d(x), z_b the bed (the lowest wall crossing of the vertical line,
+:func:`bed_elevation`). Surge front: the largest x of the sample points with phi >= 1/2 on rows
+at spacing ds in the front band. Probes: phi, u, v and gauge pressure p at the point.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .sampling import FrontBand, ProbePoint, SectionLine
+
+UNITS = {"depth": "m", "q": "m^2/s", "mean_u": "m/s", "max_u": "m/s", "front": "m", "p": "Pa",
+         "u": "m/s", "v": "m/s", "phi": "-", "eta": "m"}
+NAMES = {"depth": "wetted depth", "q": "unit discharge", "mean_u": "section-mean velocity",
+         "max_u": "maximum velocity", "front": "surge-front position", "p": "pressure",
+         "u": "velocity u", "v": "velocity v", "phi": "fluid fraction", "eta": "free-surface depth"}
+
+
+def section_quantities(frame, sec: SectionLine, ds: float) -> dict[str, float]:
+    c = frame.column(sec.x, sec.y_min, sec.y_max, ds)
+    w, phi = c["w"], c["phi"]
+    u = np.where(np.isfinite(c["u"]), c["u"], 0.0)
+    depth = float(np.sum(w * phi))
+    q = float(np.sum(w * phi * u))
+    wet = phi >= 0.5
+    return {"depth": depth, "q": q, "mean_u": q / depth if depth > 0 else 0.0,
+            "max_u": float(np.max(u[wet])) if wet.any() else 0.0}
+
+
+def front_position(frame, band: FrontBand, x_lo: float, x_hi: float, ds: float) -> float:
+    ny = max(1, int(math.ceil((band.y_max - band.y_min) / ds - 1e-9)))
+    ys = band.y_min + (np.arange(ny) + 0.5) * (band.y_max - band.y_min) / ny
+    nx = max(2, int(math.ceil((x_hi - x_lo) / ds)))
+    xs = x_lo + (np.arange(nx) + 0.5) * (x_hi - x_lo) / nx
+    X, Y = np.meshgrid(xs, ys)
+    phi = frame.points(X.ravel(), Y.ravel())["phi"]
+    wet = phi >= 0.5
+    return float(X.ravel()[wet].max()) if wet.any() else float("nan")
+
+
+def probe_values(frame, probe: ProbePoint) -> dict[str, float]:
+    s = frame.points(np.array([probe.x]), np.array([probe.y]))
+    return {k: float(v[0]) for k, v in s.items()}
+
+
+def depth_profile(frame, xs: np.ndarray, lo: float, hi: float, ds: float) -> np.ndarray:
+    """d(x_i) = int_lo^hi phi(x_i, y) dy at each x_i [m]."""
+    return np.array([float(np.sum((c := frame.column(float(x), lo, hi, ds))["w"] * c["phi"])) for x in xs])
+
+
+def _polyline(wall, spacing: float) -> np.ndarray:
+    """The wall path's vertices, arcs sampled at most ``spacing`` apart."""
+    from scenes import geometry as geo
+    pts = [np.asarray(wall.start, float)]
+    for kind, data in geo.path_pieces(wall):
+        if kind == "line":
+            pts.append(np.asarray(data[1], float))
+        else:
+            (cx, cy), r, a0, sweep = data
+            n = max(8, math.ceil(abs(sweep) * r / spacing))
+            ang = a0 + sweep * np.arange(1, n + 1) / n
+            pts.extend(np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang)]))
+    return np.array(pts)
+
+
+def bed_elevation(scene, xs: np.ndarray) -> np.ndarray:
+    """z_b(x): the lowest y where a wall path crosses (or runs along) the vertical line x; the
+    domain's lower y where none does."""
+    (x0, y_low), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    xs = np.atleast_1d(np.asarray(xs, float))
+    zb = np.full(xs.shape, np.inf)
+    eps = 1e-9 * (x1 - x0)
+    for wall in scene.geometry.walls:
+        pts = _polyline(wall, (x1 - x0) / 2000.0)
+        for a, b in zip(pts[:-1], pts[1:]):
+            lo, hi = min(a[0], b[0]), max(a[0], b[0])
+            hit = (xs >= lo - eps) & (xs <= hi + eps)
+            if not hit.any():
+                continue
+            if hi - lo <= eps:                       # vertical: the whole segment lies on x
+                y = np.full(hit.sum(), min(a[1], b[1]))
+            else:
+                y = a[1] + (xs[hit] - a[0]) / (b[0] - a[0]) * (b[1] - a[1])
+            zb[hit] = np.minimum(zb[hit], y)
+    return np.where(np.isfinite(zb), np.maximum(zb, y_low), y_low)

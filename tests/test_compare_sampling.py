@@ -1,0 +1,142 @@
+"""The samplers recover analytic fields from particle data and from cell data.
+
+Fields: a linear free surface eta(x) = 0.2 + 0.1 x over a flat bed y = 0, a uniform flow
+(u, v) = (1.5, 0) m/s below it, hydrostatic pressure p = rho g (eta - y).
+
+Stated tolerances (dx the particle spacing, hx = hy the cell size):
+- particles (dx = 1 cm, h = 1.3 dx, Wendland C2, three wall layers under the bed): depth within
+  dx / 2 of eta; mean and maximum velocity exact (1e-9, Shepard reproduces a constant); q within
+  dx/2 * u; bulk pressure within 0.5 %; front within dx of the last column's edge;
+- cells (1 cm boxes, alpha the exact area fraction): depth within slope * hx / 2 of eta (the column
+  integral is eta at the cell centre); velocity exact; pressure within rho g (hy/2 + slope hx/2).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from compare.quantities import bed_elevation, depth_profile, front_position, probe_values, section_quantities
+from compare.sampling import CellFrame, FrontBand, ParticleFrame, ProbePoint, SectionLine, kernel_table
+
+RHO, G, U0 = 1000.0, 9.81, 1.5
+DX = 0.01
+
+
+def eta(x):
+    return 0.2 + 0.1 * np.asarray(x)
+
+
+def particle_frame(x_end: float = 1.0, kernel: str = "wendland_c2") -> ParticleFrame:
+    xs = (np.arange(int(round(x_end / DX))) + 0.5) * DX
+    ys = (np.arange(40) + 0.5) * DX
+    X, Y = np.meshgrid(xs, ys)
+    X, Y = X.ravel(), Y.ravel()
+    wet = Y < eta(X)
+    X, Y = X[wet], Y[wet]
+    wx = (np.arange(-10, int(round(x_end / DX)) + 10) + 0.5) * DX
+    WX, WY = np.meshgrid(wx, -(np.arange(3) + 0.5) * DX)
+    x = np.concatenate([X, WX.ravel()])
+    y = np.concatenate([Y, WY.ravel()])
+    kind = np.concatenate([np.zeros(len(X), int), np.ones(WX.size, int)])
+    fl = kind == 0
+    p = np.where(fl, RHO * G * (eta(x) - y), 0.0)
+    return ParticleFrame(x, y, np.where(fl, U0, 0.0), np.zeros_like(x), p, RHO * DX * DX,
+                         np.full_like(x, RHO), kind, h=1.3 * DX, kernel=kernel)
+
+
+def cell_frame(h: float = 0.01) -> CellFrame:
+    nx, ny = int(round(1.0 / h)), int(round(0.5 / h))
+    xc, yc = (np.arange(nx) + 0.5) * h, (np.arange(ny) + 0.5) * h
+    X, Y = np.meshgrid(xc, yc)
+    sub = (np.arange(200) + 0.5) / 200 - 0.5     # exact area fraction under a line: average over x
+    e = eta(X.ravel()[:, None] + sub[None, :] * h)
+    alpha = np.clip((e - (Y.ravel()[:, None] - h / 2)) / h, 0, 1).mean(axis=1)
+    C = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    U = np.column_stack([np.full(X.size, U0), np.zeros(X.size), np.zeros(X.size)])
+    p = RHO * G * np.maximum(eta(X.ravel()) - Y.ravel(), 0.0) * (alpha > 0)
+    return CellFrame(C, h, h, alpha, U, p)
+
+
+@pytest.fixture(scope="module")
+def pf():
+    return particle_frame()
+
+
+@pytest.fixture(scope="module")
+def cf():
+    return cell_frame()
+
+
+def test_kernel_table_matches_solver_kernel():
+    from sph.kernels import KERNELS
+    for name, k in KERNELS.items():
+        q, w, norm = kernel_table(name)
+        qs = np.linspace(0, 2.2, 777)
+        exact = np.array([k.w(float(v)) for v in qs])
+        assert np.allclose(np.interp(qs, q, w, right=0.0), exact, atol=1e-6)
+        assert norm == k.norm2d
+
+
+@pytest.mark.parametrize("source", ["particles", "cells"])
+def test_linear_free_surface_depth_and_uniform_flow(source, pf, cf):
+    fr = pf if source == "particles" else cf
+    tol = DX / 2 if source == "particles" else 0.1 * 0.01 / 2 + 1e-9
+    for x in (0.2, 0.35, 0.5, 0.654, 0.8):
+        sec = SectionLine("s", x, 0.0, 0.5)
+        q = section_quantities(fr, sec, ds=DX / 4)
+        assert abs(q["depth"] - eta(x)) <= tol, (x, q["depth"], float(eta(x)))
+        assert q["mean_u"] == pytest.approx(U0, abs=1e-9)
+        assert q["max_u"] == pytest.approx(U0, abs=1e-9)
+        assert abs(q["q"] - U0 * eta(x)) <= U0 * tol
+    xs = np.linspace(0.2, 0.8, 13)
+    d = depth_profile(fr, xs, 0.0, 0.5, DX / 4)
+    assert np.max(np.abs(d - eta(xs))) <= tol
+
+
+@pytest.mark.parametrize("source", ["particles", "cells"])
+def test_hydrostatic_pressure_at_probes(source, pf, cf):
+    fr = pf if source == "particles" else cf
+    for x, y in ((0.5, 0.1), (0.305, 0.052), (0.72, 0.15)):
+        v = probe_values(fr, ProbePoint("p", x, y))
+        exact = RHO * G * (eta(x) - y)
+        if source == "particles":
+            assert v["p"] == pytest.approx(exact, rel=0.005)
+            assert v["phi"] == pytest.approx(1.0, abs=0.02)
+        else:
+            assert abs(v["p"] - exact) <= RHO * G * (0.01 / 2 + 0.1 * 0.01 / 2) + 1e-6
+            assert v["phi"] == 1.0
+        assert v["u"] == pytest.approx(U0, abs=1e-9) and v["v"] == pytest.approx(0.0, abs=1e-9)
+    # air: no fluid (particles: no velocity either; cells carry the air's velocity)
+    air = probe_values(fr, ProbePoint("air", 0.5, 0.45))
+    assert air["phi"] == 0.0
+    assert np.isnan(air["u"]) if source == "particles" else air["u"] == U0
+
+
+def test_free_surface_phi_is_one_half_on_a_flat_surface(pf):
+    x = np.full(200, 0.5)
+    y = np.linspace(0.0, 0.4, 200)
+    phi = pf.points(x, y)["phi"]
+    y_half = np.interp(0.5, phi[::-1], y[::-1])
+    assert abs(y_half - eta(0.5)) < DX / 2     # the lattice top row is dx/2 below its "surface"
+    assert np.all(phi[y < 0.15] > 0.98)        # the bulk next to the wall layers is full
+
+
+def test_front_of_particles_and_cells():
+    pf = particle_frame(x_end=0.6)
+    band = FrontBand("surge", 0.0, 0.02)
+    assert abs(front_position(pf, band, 0.0, 1.0, DX / 4) - 0.6) <= DX
+    cf = cell_frame()
+    cf.alpha[cf.C[:, 0] > 0.6] = 0.0
+    assert abs(front_position(cf, band, 0.0, 1.0, DX / 4) - 0.6) <= DX / 4
+
+
+def test_cell_lookup_outside_and_on_faces(cf):
+    k = cf.locate(np.array([0.005, 0.01, -0.1, 0.999]), np.array([0.005, 0.01, 0.1, 0.499]))
+    assert k[0] >= 0 and k[1] >= 0 and k[2] == -1 and k[3] >= 0
+    assert np.allclose(cf.C[k[0]], [0.005, 0.005])
+
+
+def test_bed_elevation_of_scenes():
+    from scenes import load_scene
+    s = load_scene("dam_break")
+    assert np.allclose(bed_elevation(s, np.array([0.0, 0.1, 0.3, 0.584])), 0.0)
