@@ -1,0 +1,64 @@
+"""``sphvof compare SCENE``: run what is missing (SPH and VOF), reuse what is on disk, write the
+report. Registered by ``sphvof.cli`` through :func:`add_parser`."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "compare", help="run SPH and interFoam on a scene (or reuse the runs) and write the comparison report",
+        description="Run the scene with SPH and interFoam (VOF) where no run with the same inputs is on disk, "
+                    "sample both with the same definitions and write report.html, report.md, figures and "
+                    "CSV/JSON data (docs/compare.md).")
+    p.add_argument("scene", metavar="SCENE", help="a built-in scene name (see `sphvof scenes`) or a TOML file")
+    p.add_argument("--preset", default=None, help="a preset of the scene (default: its default_preset)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a dotted key of the scene file (repeatable)")
+    p.add_argument("--dx", type=float, default=None, help="SPH particle spacing [m] (dam_break default 0.004)")
+    p.add_argument("--cell", type=float, default=None, help="VOF cell size [m] (dam_break default 0.005)")
+    p.add_argument("--interval", type=float, default=None,
+                   help="field output interval of both runs [s] (dam_break default 0.01; the time grid)")
+    p.add_argument("--times", default=None, metavar="T1,T2,...",
+                   help="snapshot and free-surface times [s] (dam_break default 0.2,0.4,0.8)")
+    p.add_argument("--np", type=int, default=1, help="VOF MPI processes (default 1)")
+    p.add_argument("--runs", default="runs", help="where runs are cached (default runs/)")
+    p.add_argument("--out", default=None, help="report folder (default runs/SCENE/compare/report)")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=cmd_compare)
+
+
+def cmd_compare(args) -> int:
+    from scenes import SceneError
+    from . import runs
+    from .report import build
+    t0 = time.perf_counter()
+    say = (lambda *a, **k: None) if args.quiet else print
+    times = None
+    if args.times:
+        try:
+            times = [float(v) for v in args.times.split(",") if v.strip()]
+        except ValueError:
+            raise SceneError(f"--times {args.times!r}: allowed: comma-separated times in seconds, e.g. 0.2,0.4")
+    for name, v in (("--dx", args.dx), ("--cell", args.cell), ("--interval", args.interval)):
+        if v is not None and not v > 0:
+            raise SceneError(f"{name} {v!r}: allowed: a positive number")
+    scene = runs.compare_scene(args.scene, args.preset, args.overrides, dx=args.dx, interval=args.interval)
+    cell = args.cell or runs.default_cell(scene)
+    root = Path(args.runs)
+    sph, ran_a = runs.ensure_sph(scene, root, say=say)
+    foam, ran_b = runs.ensure_foam(scene, cell, root, np=args.np, say=say)
+    if not (ran_a or ran_b):
+        say(f"reusing SPH {sph} and VOF {foam}")
+    out = Path(args.out) if args.out else runs.scene_dir(scene, root) / "report"
+    summary = build(sph, foam, out, times=times, say=say)
+    for r in summary["free_surface"]:
+        say(f"  free surface t = {r['t']:g} s: agreement {r['agreement_percent']:.1f} %, "
+            f"RMSE {r['rmse_m'] * 1000:.1f} mm")
+    for r in summary["discrepancies"]:
+        if r["quantity"] == "front":
+            say(f"  front {r['test']} vs {r['reference']}: RMSE {r['rmse'] * 1000:.1f} mm, "
+                f"rel. L2 {r['rel_l2']:.3f}, lag {r['lag_s'] * 1000 if r['lag_s'] == r['lag_s'] else float('nan'):.0f} ms")
+    say(f"report: {out / 'report.html'} ({time.perf_counter() - t0:.0f} s)")
+    return 0

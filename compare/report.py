@@ -1,0 +1,403 @@
+"""The comparison report of one SPH run and one VOF case of the same scene.
+
+:func:`build` samples both with the same definitions (:mod:`compare.quantities`) on one time grid,
+computes the discrepancies (:mod:`compare.metrics`), against the experiment too where the scene
+carries reference data (:mod:`compare.experiments`), and writes to ``out``:
+
+- ``report.html`` (self-contained: figures inlined) and ``report.md`` (figures beside it);
+- ``figures/*.png``: snapshots side by side (pyvista, off screen), free-surface overlays,
+  section, front and probe time series;
+- ``series.csv`` (every series on the common time grid), ``profiles.csv`` (depth profiles at the
+  chosen times), ``discrepancies.csv`` and ``summary.json`` (every number of the report).
+"""
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .experiments import DATASETS, reference_series
+from .metrics import discrepancy, fs_agreement, max_abs, rmse
+from .quantities import NAMES, UNITS
+from .results import default_ds, open_run, profiles, sample
+
+
+def common_grid(runs, interval: float | None = None) -> np.ndarray:
+    """Uniform times from 0 to the earliest last output of the runs, at ``interval`` (default:
+    the coarsest median output spacing among the runs)."""
+    ends = [max(r.times) for r in runs]
+    if interval is None:
+        interval = max(float(np.median(np.diff(r.times))) for r in runs if len(r.times) > 1)
+    n = int(math.floor(min(ends) / interval + 1e-6))
+    return np.round(np.arange(n + 1) * interval, 10)
+
+
+def build(sph_run, foam_run, out: Path, times=None, say=print) -> dict:
+    """Write the report of ``sph_run`` against ``foam_run`` to ``out``; return the summary."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    a, b = open_run(sph_run), open_run(foam_run)
+    scene = a.scene
+    ds = default_ds(a, b)
+    grid = common_grid([a, b])
+    from .runs import default_times
+    times = [t for t in (times or default_times(scene)) if t <= grid[-1] + 1e-9]
+    sa, sb = sample(a, ds=ds), sample(b, ds=ds)
+    ref = reference_series(scene)
+
+    rows = []
+    for key in sa:
+        if key not in sb or sa[key].quantity in ("phi", "v"):
+            continue
+        d = discrepancy(sa[key], sb[key], t=grid)
+        rows.append({"location": sa[key].location, "quantity": sa[key].quantity, "test": "SPH",
+                     "reference": "VOF", **d})
+    for key, r in ref.items():
+        for s, label in ((sa, "SPH"), (sb, "VOF")):
+            if key not in s:
+                continue
+            tr = r.t[(r.t >= 0) & (r.t <= grid[-1] + 1e-9)]
+            d = discrepancy(s[key], r, t=tr)
+            d["lag_s"], d["corr"] = float("nan"), float("nan")   # experiment times are not uniform
+            rows.append({"location": r.location, "quantity": r.quantity, "test": label,
+                         "reference": DATASETS[scene.reference.dataset], **d})
+
+    pa, pb = profiles(a, times, ds=ds), profiles(b, times, xs=None, ds=ds)
+    xs = pa["x"]
+    pb = profiles(b, times, xs=xs, ds=ds)
+    fs = []
+    for t in times:
+        if t in pa and t in pb:
+            fs.append({"t": t, "agreement_percent": fs_agreement(xs, pa[t], pb[t]),
+                       "rmse_m": rmse(pa[t], pb[t]), "max_abs_m": max_abs(pa[t], pb[t])})
+    say(f"sampled both ({len(grid)} common times, ds = {ds * 1000:g} mm) in {time.perf_counter() - t0:.1f} s")
+
+    figs = {}
+    figs["snapshots"] = _snapshots(a, b, times, out / "figures", scene)
+    figs["free_surface"] = _free_surface(xs, pa, pb, fs, out / "figures" / "free_surface.png", scene)
+    figs["series"] = _series_figures(sa, sb, ref, grid, scene, out / "figures")
+    mm = None
+    if scene.reference is not None and scene.reference.dataset == "martin_moyce_1952_n2" and ref:
+        from . import dam_break
+        series = {}
+        for s, label in ((sa, "SPH"), (sb, "VOF")):
+            fk = f"{scene.outputs.fronts[0].name}:front"
+            if fk in s and "column:depth" in s:
+                series[label] = {"t": s[fk].t, "front": s[fk].values, "height": s["column:depth"].values}
+        mm = dam_break.report(series, scene, out / "figures")
+        figs["martin_moyce"] = ["figures/martin_moyce.png"]
+
+    _write_series(out / "series.csv", grid, sa, sb)
+    _write_profiles(out / "profiles.csv", xs, pa, pb, times)
+    _write_table(out / "discrepancies.csv", rows)
+    summary = {
+        "scene": {"name": scene.name, "preset": scene.preset, "description": scene.description,
+                  "reference": DATASETS.get(scene.reference.dataset) if scene.reference else None,
+                  "end_time": scene.numerics.end_time},
+        "effects": {"SPH": a.effects(), "VOF": b.effects()},
+        "costs": [a.cost(), b.cost()],
+        "sampling": {"ds_m": ds, "grid": {"t0": float(grid[0]), "t1": float(grid[-1]), "n": int(len(grid)),
+                                         "dt": float(grid[1] - grid[0]) if len(grid) > 1 else None},
+                     "times": list(times)},
+        "free_surface": fs,
+        "discrepancies": rows,
+        "martin_moyce": mm,
+        "figures": figs,
+        "report_seconds": None,
+    }
+    summary["report_seconds"] = round(time.perf_counter() - t0, 2)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json))
+    (out / "report.md").write_text(_markdown(summary))
+    (out / "report.html").write_text(_html(summary, out))
+    return summary
+
+
+def _json(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
+
+
+# ----------------------------------------------------------------------------------------------
+# data files
+# ----------------------------------------------------------------------------------------------
+def _write_series(path, grid, sa, sb):
+    keys = [k for k in sa if k in sb]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_s"] + [f"{src}:{k}" for k in keys for src in ("SPH", "VOF")])
+        cols = [s[k].at(grid) for k in keys for s in (sa, sb)]
+        for i, t in enumerate(grid):
+            w.writerow([f"{t:.6g}"] + [f"{c[i]:.6g}" for c in cols])
+
+
+def _write_profiles(path, xs, pa, pb, times):
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x_m"] + [f"{src}:d(t={t:g})" for t in times for src in ("SPH", "VOF")])
+        for i, x in enumerate(xs):
+            w.writerow([f"{x:.6g}"] + [f"{p[t][i]:.6g}" if t in p else "" for t in times for p in (pa, pb)])
+
+
+def _write_table(path, rows):
+    cols = ["location", "quantity", "test", "reference", "rmse", "rel_l2", "max_abs", "lag_s", "corr", "n", "units"]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        for r in rows:
+            w.writerow([f"{r[c]:.6g}" if isinstance(r[c], float) else r[c] for c in cols])
+
+
+# ----------------------------------------------------------------------------------------------
+# figures
+# ----------------------------------------------------------------------------------------------
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _quads(fr):
+    import pyvista as pv
+    c, hx, hy = fr.C, fr.hx, fr.hy
+    corners = np.stack([np.column_stack([c[:, 0] + sx * hx / 2, c[:, 1] + sy * hy / 2, np.zeros(len(c))])
+                        for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))], axis=1).reshape(-1, 3)
+    n = len(c)
+    faces = np.column_stack([np.full(n, 4), 4 * np.arange(n)[:, None] + np.arange(4)]).ravel()
+    return pv.PolyData(corners, faces)
+
+
+def _snapshots(a, b, times, folder: Path, scene) -> list[str]:
+    """SPH particles coloured by speed | VOF alpha.water | VOF speed (where alpha >= 1/2)."""
+    import pyvista as pv
+    pv.OFF_SCREEN = True
+    files = []
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    for t in times:
+        try:
+            fa, fb = a.frame(t), b.frame(t)
+        except KeyError:
+            continue
+        xa, ya, spa = fa.fluid_speed()
+        spb = fb.speed()
+        vmax = float(max(np.nanmax(spa) if len(spa) else 0, np.nanmax(spb[fb.alpha >= 0.5]) if (fb.alpha >= 0.5).any() else 0, 1e-6))
+        w = 520
+        aspect = (y1 - y0) / (x1 - x0)
+        hgt = int(min(max(w * aspect * 1.25, 260), 900))
+        pl = pv.Plotter(shape=(1, 3), off_screen=True, window_size=(3 * w, hgt), border=False)
+        pl.set_background("white")
+        box = pv.Box(bounds=(x0, x1, y0, y1, 0, 0)).extract_all_edges()
+        panels = [("SPH: particles, speed [m/s]", "sph"), ("VOF: alpha.water", "alpha"), ("VOF: speed [m/s]", "speed")]
+        for k, (title, what) in enumerate(panels):
+            pl.subplot(0, k)
+            pl.add_mesh(box, color="grey", line_width=1)
+            bar = {"title": title, "color": "black", "vertical": False, "position_x": 0.15, "position_y": 0.02,
+                   "width": 0.7, "height": 0.06, "title_font_size": 14, "label_font_size": 12, "n_labels": 3}
+            if what == "sph":
+                walls = fa.kind != 0
+                if walls.any():
+                    pl.add_mesh(pv.PolyData(np.column_stack([fa.x[walls], fa.y[walls], np.zeros(walls.sum())])),
+                                color="#999999", point_size=2, lighting=False)
+                cloud = pv.PolyData(np.column_stack([xa, ya, np.zeros(len(xa))]))
+                cloud["speed"] = spa
+                pl.add_mesh(cloud, scalars="speed", cmap="viridis", clim=(0, vmax), point_size=4,
+                            lighting=False, scalar_bar_args=bar)
+            else:
+                q = _quads(fb)
+                if what == "alpha":
+                    q.cell_data["alpha"] = fb.alpha
+                    pl.add_mesh(q, scalars="alpha", cmap="Blues", clim=(0, 1), lighting=False,
+                                scalar_bar_args=bar)
+                else:
+                    q.cell_data["speed"] = np.where(fb.alpha >= 0.5, spb, np.nan)
+                    pl.add_mesh(q, scalars="speed", cmap="viridis", clim=(0, vmax), nan_opacity=0.0,
+                                lighting=False, scalar_bar_args=bar)
+            pl.add_text(f"t = {t:g} s", font_size=10, color="black")
+            pl.view_xy()
+            pl.enable_parallel_projection()
+            pl.reset_camera(bounds=(x0, x1, y0 - 0.12 * (y1 - y0), y1, 0, 0))
+            pl.camera.focal_point = (0.5 * (x0 + x1), y0 + 0.44 * (y1 - y0), 0.0)
+            pl.camera.position = (0.5 * (x0 + x1), y0 + 0.44 * (y1 - y0), 1.0)
+            pl.camera.parallel_scale = 0.5 * max(1.16 * (y1 - y0), 1.16 * (x1 - x0) * hgt / w)
+        name = f"snapshot_t{t:g}.png"
+        pl.screenshot(str(folder / name))
+        pl.close()
+        files.append(f"figures/{name}")
+    return files
+
+
+def _free_surface(xs, pa, pb, fs, path: Path, scene) -> list[str]:
+    plt = _plt()
+    ts = [r["t"] for r in fs]
+    fig, axes = plt.subplots(len(ts), 1, figsize=(8, 2.2 * max(len(ts), 1)), sharex=True, squeeze=False)
+    from .quantities import bed_elevation
+    zb = bed_elevation(scene, xs)
+    for ax, r in zip(axes[:, 0], fs):
+        t = r["t"]
+        ax.fill_between(xs, zb, zb + np.minimum(pa[t], pb[t]), color="#cde", lw=0)
+        ax.plot(xs, zb + pa[t], "-", color="C0", label="SPH")
+        ax.plot(xs, zb + pb[t], "--", color="C1", label="VOF")
+        ax.set_ylabel("eta [m]")
+        ax.set_title(f"t = {t:g} s: agreement S = {r['agreement_percent']:.1f} %, RMSE {r['rmse_m'] * 1000:.1f} mm",
+                     fontsize=9)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[-1, 0].set_xlabel("x [m]")
+    fig.suptitle(f"{scene.name}: free-surface elevation eta = z_b + int phi dy", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [f"figures/{path.name}"]
+
+
+def _series_figures(sa, sb, ref, grid, scene, folder: Path) -> list[str]:
+    plt = _plt()
+    files = []
+    locs = []
+    for k, s in sa.items():
+        if k in sb and s.location not in locs:
+            locs.append(s.location)
+    for loc in locs:
+        qs = [s.quantity for k, s in sa.items() if s.location == loc and k in sb and s.quantity not in ("phi", "v")]
+        fig, axes = plt.subplots(1, len(qs), figsize=(3.6 * len(qs), 3.0), squeeze=False)
+        for ax, q in zip(axes[0], qs):
+            key = f"{loc}:{q}"
+            ax.plot(sa[key].t, sa[key].values, "-", label="SPH")
+            ax.plot(sb[key].t, sb[key].values, "--", label="VOF")
+            if key in ref:
+                r = ref[key]
+                sel = r.t <= grid[-1] + 1e-9
+                ax.plot(r.t[sel], r.values[sel], "ko", mfc="none", ms=4, label="experiment")
+            ax.set(xlabel="t [s]", ylabel=f"{q} [{UNITS.get(q, '')}]", title=NAMES.get(q, q))
+            ax.legend(fontsize=7)
+        fig.suptitle(f"{scene.name}: {loc}", fontsize=10)
+        fig.tight_layout()
+        name = f"series_{_safe(loc)}.png"
+        fig.savefig(folder / name, dpi=110)
+        plt.close(fig)
+        files.append(f"figures/{name}")
+    return files
+
+
+def _safe(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+
+
+# ----------------------------------------------------------------------------------------------
+# Markdown and HTML
+# ----------------------------------------------------------------------------------------------
+def _fmt(v, digits=4):
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "-"
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def _tables(s: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+    """(title, header, rows) of every table of the report, shared by Markdown and HTML."""
+    sc = s["scene"]
+    t = []
+    t.append(("Scene", ["", ""], [["name", sc["name"]], ["preset", sc["preset"] or "-"],
+                                   ["description", sc["description"]], ["end time", f"{sc['end_time']:g} s"],
+                                   ["reference data", sc["reference"] or "none"]]))
+    eff = [[solver, e["name"], e["equation"], e["reference"]] for solver, es in s["effects"].items() for e in es]
+    t.append(("Effects each solver used", ["solver", "effect", "equation", "reference"], eff))
+    cost = [[c["solver"], c["resolution"], c["elements"], _fmt(c["steps"]), _fmt(c["wall_seconds"], 3),
+             c["status"], _fmt(c["t_end"], 4)] for c in s["costs"]]
+    t.append(("Run costs", ["solver", "resolution", "particles / cells", "steps", "wall time [s]", "status",
+                            "t end [s]"], cost))
+    fs = [[f"{r['t']:g}", f"{r['agreement_percent']:.1f}", f"{r['rmse_m'] * 1000:.2f}", f"{r['max_abs_m'] * 1000:.2f}"]
+          for r in s["free_surface"]]
+    t.append(("Free surface, SPH vs VOF: agreement S = 100 % x int min(d_SPH, d_VOF) dx / int max(d_SPH, d_VOF) dx",
+              ["t [s]", "S [%]", "RMSE of d [mm]", "max |d_SPH - d_VOF| [mm]"], fs))
+    rows = [[r["location"], r["quantity"], r["test"], r["reference"], _fmt(r["rmse"]), _fmt(r["rel_l2"], 3),
+             _fmt(r["max_abs"]), _fmt(r["lag_s"], 3), _fmt(r["corr"], 3), str(r["n"]), r["units"]]
+            for r in s["discrepancies"]]
+    t.append(("Discrepancies (test against reference; lag > 0: the test lags)",
+              ["location", "quantity", "test", "reference", "RMSE", "rel. L2", "max abs", "lag [s]", "corr",
+               "n", "units"], rows))
+    mm = s.get("martin_moyce")
+    if mm:
+        mrows = []
+        for label in ("SPH", "VOF"):
+            if label in mm:
+                d = mm[label]
+                mrows.append([label, ", ".join(f"{k} {v:+.1%}" for k, v in d["front_deviation"].items()) or "-",
+                              _fmt(d.get("height_max_abs_deviation_tau_le_3"), 3)])
+        t.append(("Martin & Moyce (1952): relative deviations", ["solver", "front at T", "height max |dev| (tau <= 3)"],
+                  mrows))
+    return t
+
+
+def _md_table(header, rows):
+    esc = lambda v: str(v).replace("|", "\\|")
+    out = ["| " + " | ".join(esc(h) for h in header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(esc(v) for v in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def _intro(s):
+    sm = s["sampling"]
+    return (f"SPH and VOF sampled with one set of definitions (docs/compare.md) at sample spacing "
+            f"ds = {sm['ds_m'] * 1000:g} mm, on the common time grid {sm['grid']['t0']:g}-{sm['grid']['t1']:g} s "
+            f"({sm['grid']['n']} times). Free-surface overlays at t = {', '.join(f'{t:g}' for t in sm['times'])} s.")
+
+
+def _markdown(s: dict) -> str:
+    lines = [f"# sphvof compare: {s['scene']['name']}", "", _intro(s), ""]
+    tables = _tables(s)
+    for title, header, rows in tables[:3]:
+        lines += [f"## {title}", "", _md_table(header, rows), ""]
+    lines += ["## Snapshots", ""] + [f"![snapshot]({f})" for f in s["figures"]["snapshots"]] + [""]
+    lines += ["## Free surface", "", _md_table(tables[3][1], tables[3][2]), ""]
+    lines += [f"![free surface]({f})" for f in s["figures"]["free_surface"]] + [""]
+    lines += ["## Time series", ""] + [f"![series]({f})" for f in s["figures"]["series"]] + [""]
+    if s["figures"].get("martin_moyce"):
+        lines += [f"![Martin & Moyce]({f})" for f in s["figures"]["martin_moyce"]] + [""]
+    for title, header, rows in tables[4:]:
+        lines += [f"## {title}", "", _md_table(header, rows), ""]
+    lines += ["Data: series.csv, profiles.csv, discrepancies.csv, summary.json.", ""]
+    return "\n".join(lines)
+
+
+CSS = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222;background:#fff}
+table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:13px}
+th{background:#e8eef4}img{max-width:100%;border:1px solid #ddd;margin:4px 0}h1{color:#124}h2{color:#235}"""
+
+
+def _html(s: dict, out: Path) -> str:
+    def img(rel):
+        data = base64.b64encode((out / rel).read_bytes()).decode()
+        return f'<img alt="{html.escape(rel)}" src="data:image/png;base64,{data}">'
+
+    def table(header, rows):
+        h = "".join(f"<th>{html.escape(str(x))}</th>" for x in header)
+        b = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in r) + "</tr>" for r in rows)
+        return f"<table><tr>{h}</tr>{b}</table>"
+
+    tables = _tables(s)
+    parts = [f"<h1>sphvof compare: {html.escape(s['scene']['name'])}</h1>", f"<p>{html.escape(_intro(s))}</p>"]
+    for title, header, rows in tables[:3]:
+        parts += [f"<h2>{html.escape(title)}</h2>", table(header, rows)]
+    parts += ["<h2>Snapshots</h2>"] + [img(f) for f in s["figures"]["snapshots"]]
+    parts += ["<h2>Free surface</h2>", table(tables[3][1], tables[3][2])] + [img(f) for f in s["figures"]["free_surface"]]
+    parts += ["<h2>Time series</h2>"] + [img(f) for f in s["figures"]["series"]]
+    parts += [img(f) for f in s["figures"].get("martin_moyce", [])]
+    for title, header, rows in tables[4:]:
+        parts += [f"<h2>{html.escape(title)}</h2>", table(header, rows)]
+    parts += ["<p>Data: series.csv, profiles.csv, discrepancies.csv, summary.json (beside this page).</p>"]
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>sphvof compare: "
+            f"{html.escape(s['scene']['name'])}</title><style>{CSS}</style></head><body>"
+            + "\n".join(parts) + "</body></html>\n")
