@@ -55,7 +55,8 @@ class Kernel(str, enum.Enum):
 
 
 class Integrator(str, enum.Enum):
-    verlet = "verlet"
+    verlet = "verlet"            # one force evaluation per step (DualSPHysics' Verlet)
+    symplectic = "symplectic"    # two per step; stable with strong dissipation
 
 
 class DtMode(str, enum.Enum):
@@ -153,7 +154,6 @@ class TaitEOSParams:
 @dataclass(frozen=True, kw_only=True)
 class SummationDensityParams:
     """Density by kernel summation (paper Eq. 5)."""
-    include_walls: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)

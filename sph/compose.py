@@ -8,9 +8,9 @@ float64 vector ``prm`` (slots in :mod:`sph.effects.base`), so a parameter sweep 
 Built loops are memoised by their structure key.
 
 The time loop itself (:func:`Compiled.advance`) is compiled too: between two output or sampling
-events no Python runs. One step of the Verlet integrator is the short list of
-stages in ``advance``: time step, update, neighbour sort, [summation density], equation of state,
-forces, guards.
+events no Python runs. One step is the short list of stages in ``advance``:
+time step, update (Verlet; or symplectic predictor, evaluation, corrector), evaluation (neighbour
+sort, [summation density], equation of state, forces), guards.
 """
 from __future__ import annotations
 
@@ -140,10 +140,11 @@ def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, w
 
 
 def make_summation_loop(kernel_w):
-    """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5)."""
+    """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5); ``scratch`` unused
+    (kept so that a renormalised variant can read old densities while writing new ones)."""
 
     @njit(parallel=True, fastmath=FASTMATH)
-    def summation_loop(x, y, m, kind, rho, cell, cell_start, ncx, ncy, prm):
+    def summation_loop(x, y, m, kind, rho, scratch, cell, cell_start, ncx, ncy, prm):
         n = x.size
         inv_h = prm[INV_H]
         w_norm = prm[W_NORM]
@@ -260,6 +261,40 @@ def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, k
 
 
 @njit(parallel=True)
+def symplectic_predict(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind):
+    """Predictor of the symplectic position-Verlet scheme (Leimkuhler & Reich 2004; as
+    DualSPHysics, Dominguez et al. 2022): x^{n+1/2} = x^n + dt/2 v^n, v^{n+1/2} = v^n + dt/2 a^n,
+    rho^{n+1/2} = rho^n + dt/2 drho^n; v^n, rho^n are kept in vx0, vy0, rho0_."""
+    half = 0.5 * dt
+    for i in prange(x.size):
+        rho0_[i] = rho[i]
+        rho[i] += half * drho[i]
+        if kind[i] == FLUID:
+            vx0[i] = vx[i]
+            vy0[i] = vy[i]
+            x[i] += half * vx[i]
+            y[i] += half * vy[i]
+            vx[i] += half * ax[i]
+            vy[i] += half * ay[i]
+
+
+@njit(parallel=True)
+def symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind):
+    """Corrector: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^{n+1/2} + dt/2 v^{n+1},
+    rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(drho/rho)^{n+1/2} dt. Stable for
+    dissipative terms (strong artificial viscosity), where the Verlet leapfrog is not."""
+    half = 0.5 * dt
+    for i in prange(x.size):
+        eps = -drho[i] / rho[i] * dt
+        rho[i] = rho0_[i] * (2.0 - eps) / (2.0 + eps)
+        if kind[i] == FLUID:
+            vx[i] = vx0[i] + dt * ax[i]
+            vy[i] = vy0[i] + dt * ay[i]
+            x[i] += half * vx[i]
+            y[i] += half * vy[i]
+
+
+@njit(parallel=True)
 def guard(x, y, vx, vy, rho, ax, ay, kind, prm, dom, solid, solid_f, res):
     """The guards, and the reductions the next time step needs:
     res[c] = (max |v|^2, max |a|^2, max |rho/rho0-1|, code, particle, value) per chunk c."""
@@ -325,7 +360,24 @@ def time_step(prm, v2max, a2max):
     return min(dt, prm[DT_VISC])
 
 
-def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool):
+def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, symplectic: bool):
+    @njit
+    def evaluate(x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
+                 bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+                 cell_start, fill, order, grid_f, ncx, ncy, prm):
+        """Neighbours (cell ids, counting sort, reorder every array by cell), [summation
+        density], equation of state, forces and density rates. Returns the swapped arrays."""
+        compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
+        counting_sort(cell, cell_start, fill, order)
+        gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+               bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
+        if with_summation:
+            summation_loop(bx, by, bm, bkind, brho, drho, bcell, cell_start, ncx, ncy, prm)
+        eos_loop(brho, p, prm)
+        force_loop(bx, by, bvx, bvy, brho, p, bm, bkind, bcell, cell_start, ncx, ncy, ax, ay, drho, prm)
+        return (bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+                x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_)
+
     @njit
     def advance(x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
                 bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
@@ -352,33 +404,25 @@ def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool):
                 break
             if t + dt > t_stop:
                 dt = t_stop - t
-            # 2. positions, velocities, densities to the next step
-            verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
-            # 3. neighbours: cell ids, counting sort, reorder every array by cell
-            compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
-            counting_sort(cell, cell_start, fill, order)
-            gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
-                   bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
-            x, bx = bx, x
-            y, by = by, y
-            vx, bvx = bvx, vx
-            vy, bvy = bvy, vy
-            rho, brho = brho, rho
-            m, bm = bm, m
-            kind, bkind = bkind, kind
-            pid, bpid = bpid, pid
-            cell, bcell = bcell, cell
-            vx0, bvx0 = bvx0, vx0
-            vy0, bvy0 = bvy0, vy0
-            rho0_, brho0 = brho0, rho0_
-            # 4. density by summation (when the scene asks for it)
-            if with_summation:
-                summation_loop(x, y, m, kind, rho, cell, cell_start, ncx, ncy, prm)
-            # 5. equation of state
-            eos_loop(rho, p, prm)
-            # 6. forces and density rates
-            force_loop(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, ax, ay, drho, prm)
-            # 7. guards
+            if symplectic:
+                # 2. predictor, 3. forces at the half step, 4. corrector, 5. forces at the new state
+                symplectic_predict(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+                (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+                 bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0) = evaluate(
+                    x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
+                    bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+                    cell_start, fill, order, grid_f, ncx, ncy, prm)
+                symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+            else:
+                # 2. positions, velocities, densities to the next step (Verlet)
+                verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+            # 3. neighbours, [summation density], equation of state, forces at the new state
+            (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
+             bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0) = evaluate(
+                x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
+                bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
+                cell_start, fill, order, grid_f, ncx, ncy, prm)
+            # 4. guards
             guard(x, y, vx, vy, rho, ax, ay, kind, prm, dom, solid, solid_f, res)
             t += dt
             steps += 1
@@ -440,9 +484,10 @@ class Compiled:
 _CACHE: dict[tuple, Compiled] = {}
 
 
-def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_summation: bool) -> Compiled:
-    """Build (or fetch) the compiled loops for this kernel and set of effects."""
-    key = (kernel_name, tuple(e.name for e in effects), eos.__name__, with_summation)
+def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_summation: bool,
+            integrator: str = "verlet") -> Compiled:
+    """Build (or fetch) the compiled loops for this kernel, set of effects and integrator."""
+    key = (kernel_name, tuple(e.name for e in effects), eos.__name__, with_summation, integrator)
     if key in _CACHE:
         return _CACHE[key]
     kern = KERNELS[kernel_name]
@@ -461,7 +506,7 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_s
                             chain_particles(particles), with_walls=bool(wall_pairs))
     summ = make_summation_loop(kern.w)
     eos_loop = make_eos_loop(eos)
-    adv = make_advance(force, summ, eos_loop, with_summation)
+    adv = make_advance(force, summ, eos_loop, with_summation, symplectic=integrator == "symplectic")
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=off, force_loop=force,
                     summation_loop=summ, eos_loop=eos_loop, advance=adv, with_summation=with_summation)
     _CACHE[key] = comp

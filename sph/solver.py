@@ -92,12 +92,16 @@ def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray
 
 
 def guard_box(scene: Scene) -> np.ndarray:
-    """(x0, y0, x1, y1) a fluid particle must stay in: the domain, except that a side holding an
-    atmosphere opening is moved out by the domain's size (a splash through the open top of a tank
-    falls back; it has not left)."""
+    """(x0, y0, x1, y1) a fluid particle must stay in: the domain grown by the wall thickness
+    (crossing a wall is the solid raster's test, not this one), and a side holding an atmosphere
+    opening moved out by the domain's size (a splash through the open top of a tank falls back;
+    it has not left)."""
     from scenes.model import OpeningKind
     (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
-    box = [x0, y0, x1, y1]
+    n = scene.numerics
+    layers = scene.effects.dynamic_boundary.layers if scene.effects.dynamic_boundary else 1
+    pad = max(layers * n.dx, 2 * n.h_over_dx * n.dx)
+    box = [x0 - pad, y0 - pad, x1 + pad, y1 + pad]
     wx, wy = x1 - x0, y1 - y0
     for op in scene.geometry.openings:
         if op.kind is not OpeningKind.atmosphere:
@@ -134,7 +138,8 @@ class Simulation:
             self.particles.m[fl] = scene.fluid.rho0 / lattice_kernel_sum(self.kernel, h, n.dx)
         self.num = derive(scene, self.particles)
         self.compiled = C.compose(self.kernel.name, self.effects, eos_function(scene.effects.tait_eos),
-                                  with_summation=scene.effects.summation_density is not None)
+                                  with_summation=scene.effects.summation_density is not None,
+                                  integrator=n.integrator.value)
         self.prm = self.parameters()
         self._allocate()
         self.t = 0.0
@@ -215,8 +220,8 @@ class Simulation:
         comp = self.compiled
         self.sort()
         if comp.with_summation:
-            comp.summation_loop(self.x, self.y, self.m, self.kind, self.rho, self.cell, self.cell_start,
-                                self.ncx, self.ncy, self.prm)
+            comp.summation_loop(self.x, self.y, self.m, self.kind, self.rho, self.drho, self.cell,
+                                self.cell_start, self.ncx, self.ncy, self.prm)
         comp.eos_loop(self.rho, self.p, self.prm)
         comp.force_loop(self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.cell,
                         self.cell_start, self.ncx, self.ncy, self.ax, self.ay, self.drho, self.prm)

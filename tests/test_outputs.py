@@ -1,0 +1,84 @@
+"""Outputs and guards through the command line, as a user runs them."""
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+
+import meshio
+import numpy as np
+import pytest
+
+QUICK = ["--set", "numerics.dx=0.01", "--set", "numerics.end_time=0.1", "--set", "outputs.interval=0.05"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    from conftest import run_cli
+    out = tmp_path_factory.mktemp("run") / "dam"
+    r = run_cli("run", "dam_break", *QUICK, "--out", str(out), "--quiet")
+    return r, out
+
+
+def test_run_writes_pvd_vtu_series_and_meta(quick_run):
+    r, out = quick_run
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == ""  # --quiet
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["status"] == "ok" and meta["t_end"] == pytest.approx(0.1)
+    assert [e["name"] for e in meta["effects"]] == list(meta["scene"]["effects"])
+    for key in ("numerics", "code_version", "steps", "wall_seconds", "particle_steps_per_second", "scene_hash"):
+        assert key in meta
+    files = [d.attrib["file"] for d in ET.parse(out / "particles.pvd").getroot().iter("DataSet")]
+    assert files == meta["outputs"]["fields"] and len(files) == 3  # t = 0, 0.05, 0.1
+    mesh = meshio.read(out / files[-1])
+    for name in ("velocity", "pressure", "density", "kind", "id"):
+        assert name in mesh.point_data
+    assert set(np.unique(mesh.point_data["kind"])) == {0, 1}
+    assert np.isfinite(mesh.points).all()
+    for series in ("sections.csv", "probes.csv", "fronts.csv", "martin_moyce.csv", "martin_moyce.png"):
+        assert (out / series).stat().st_size > 0
+    # sampled every 5 ms: 20 samples per section after t = 0
+    rows = (out / "sections.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 21
+
+
+def test_unstable_run_stops_with_a_diagnosis_and_no_nan(cli, tmp_path):
+    """dt far above the stable limit: the run stops naming the criterion, time and particle; the
+    folder holds the last good state and no NaN."""
+    out = tmp_path / "bad"
+    r = cli("run", "dam_break", *QUICK, "--set", "numerics.dt_mode=fixed", "--set", "numerics.dt=0.002",
+            "--out", str(out), "--quiet")
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr and "unstable" in r.stderr and " at t = " in r.stderr
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["status"] == "unstable" and meta["diagnosis"]["criterion"]
+    good = meshio.read(out / "last_good.vtu")
+    assert np.isfinite(good.points).all() and np.isfinite(good.point_data["velocity"]).all()
+    for f in meta["outputs"]["fields"]:
+        m = meshio.read(out / f)
+        assert np.isfinite(m.point_data["density"]).all()
+
+
+def test_interrupted_run_leaves_no_folder(tmp_path):
+    from scenes import load_scene
+    from sph.output import run_sph
+
+    class Boom(Exception):
+        pass
+
+    class Exploding:
+        def __call__(self, sim):
+            if sim.t > 0.02:
+                raise Boom()
+
+    scene = load_scene("dam_break", overrides=["numerics.dx=0.01", "numerics.end_time=0.1"])
+    out = tmp_path / "never"
+    from sph import output
+    orig = output.Sampler.__call__
+    try:
+        output.Sampler.__call__ = lambda self, sim: Exploding()(sim)
+        with pytest.raises(Boom):
+            run_sph(scene, out, quiet=True)
+    finally:
+        output.Sampler.__call__ = orig
+    assert not out.exists() and not any(tmp_path.iterdir())

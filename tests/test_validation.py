@@ -1,0 +1,81 @@
+"""Validation of the SPH core against physics that can disagree: a hydrostatic tank (rho g H) and
+the dam break against Martin & Moyce (1952). Default suite at coarse dx; finer runs are `slow`."""
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from compare.dam_break import deviations
+from compare.dam_break import sph_series
+from scenes import load_scene
+from sph.output import run_sph
+
+G = 9.81
+
+
+def _rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def hydrostatic(tmp_path_factory):
+    scene = load_scene("hydrostatic_tank", overrides=["numerics.dx=0.01", "numerics.end_time=2.0"])
+    out = tmp_path_factory.mktemp("hydro") / "run"
+    meta = run_sph(scene, out, quiet=True)
+    return scene, out, meta
+
+
+def test_hydrostatic_bottom_pressure(hydrostatic):
+    """The kernel-interpolated pressure 5 mm above the bed, averaged over the last second, is within
+    3 % of rho g (H - 5 mm): the column carries its weight through the pressure, not the walls."""
+    scene, out, meta = hydrostatic
+    rows = [r for r in _rows(out / "probes.csv") if r["probe"] == "bottom" and float(r["t"]) >= 1.0]
+    p = np.mean([float(r["p"]) for r in rows])
+    expect = scene.fluid.rho0 * G * (0.2 - 0.005)
+    assert abs(p / expect - 1) < 0.03, (p, expect)
+
+
+def test_hydrostatic_settles_and_keeps_mass(hydrostatic):
+    """After settling the largest speed is below 1 % of sqrt(g H); mass is exact (no particle is
+    created or lost); no guard tripped (no particle crossed a wall, density within 10 %)."""
+    scene, out, meta = hydrostatic
+    assert meta["status"] == "ok" and meta["t_end"] == pytest.approx(2.0)
+    assert meta["mass_final"] == meta["mass_initial"]
+    import meshio
+    last = meshio.read(out / meta["outputs"]["fields"][-1])
+    fluid = last.point_data["kind"] == 0
+    speed = np.linalg.norm(last.point_data["velocity"][fluid], axis=1)
+    assert speed.max() < 0.01 * math.sqrt(G * 0.2), speed.max()
+
+
+def _dam_break(tmp_path_factory, preset, overrides):
+    scene = load_scene("dam_break", preset=preset, overrides=["numerics.end_time=0.4", *overrides])
+    out = tmp_path_factory.mktemp(f"dam_{preset}") / "run"
+    meta = run_sph(scene, out, quiet=True)
+    s = sph_series(out)
+    return meta, deviations(s["t"], s["front"], s["height"], scene.reference.length, G)
+
+
+@pytest.fixture(scope="module")
+def dam_modern(tmp_path_factory):
+    return _dam_break(tmp_path_factory, "modern", ["numerics.dx=0.004"])
+
+
+@pytest.fixture(scope="module")
+def dam_paper(tmp_path_factory):
+    return _dam_break(tmp_path_factory, "paper", [])
+
+
+@pytest.mark.parametrize("which", ["dam_modern", "dam_paper"])
+def test_dam_break_against_martin_moyce(which, request):
+    """Surge front within 15 % of Martin & Moyce for T in [1, 3] (simulations run ahead of the
+    experiment, whose gate opened in finite time: 5-15 % is typical for WCSPH and VOF), and the
+    residual column height within 5 % for tau <= 3."""
+    meta, dev = request.getfixturevalue(which)
+    assert meta["status"] == "ok"
+    assert dev["front_max_abs_deviation_T_1_3"] < 0.15, dev["front_deviation"]
+    assert dev["height_max_abs_deviation_tau_le_3"] < 0.05, dev["height_deviation"]
