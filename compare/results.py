@@ -161,10 +161,11 @@ def default_ds(*runs) -> float:
     return min(sizes) / 4
 
 
-def sample(run, sections=None, probes=None, fronts=None, times=None, ds: float | None = None) -> dict[str, Series]:
-    """Sample ``run`` (a path or an opened run) at its output ``times`` (default all) for the
-    scene's sections, probes and fronts (default: all of the scene's; pass lists of
-    :class:`SectionLine`, :class:`ProbePoint`, :class:`FrontBand` to choose). Returns
+def sample(run, sections=None, times=None, *, probes=None, fronts=None, ds: float | None = None) -> dict[str, Series]:
+    """Sample ``run`` (a path or an opened run) at ``times`` (default: all its output times; a
+    time it did not write is skipped) for the scene's sections, probes and fronts (default: all
+    of the scene's; pass lists of :class:`SectionLine`, :class:`ProbePoint`, :class:`FrontBand`,
+    ``[]`` for none). ``ds``: the sample spacing [m] (default :func:`default_ds`). Returns
     ``{"LOCATION:QUANTITY": Series}``: depth, q, mean_u, max_u per section; front per front band;
     phi, u, v, p per probe."""
     r = open_run(run)
