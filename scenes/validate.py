@@ -80,39 +80,43 @@ def _validate_geometry(scene: Scene) -> None:
 
 def narrowest_opening(scene: Scene) -> tuple[float | None, str]:
     """The smallest distance between two different walls, and where it is. Where two walls touch
-    (an end of one lies on the other: a corner or a T-junction) they form one boundary, so points
-    within 3 dx of the contact are not an opening."""
+    or cross (a corner, a T-junction, a plate set into the bed: closer than dx/2) they form one
+    boundary there, so points within 3 dx of each such contact are not an opening."""
     walls = scene.geometry.walls
     if len(walls) < 2:
         return None, ""
     dx = scene.numerics.dx
-    spacing = dx / 4
-    sampled = [(w.name, geo.sample_path(w, spacing)[0], np.array([w.start, w.segments[-1].to]))
-               for w in walls]
+    sampled = [(w.name, geo.sample_path(w, dx / 4)[0]) for w in walls]
     best, where = math.inf, ""
     for a in range(len(sampled)):
         for b in range(a + 1, len(sampled)):
-            (na, pa, ea), (nb, pb, eb) = sampled[a], sampled[b]
-            if len(pa) == 0 or len(pb) == 0:
-                continue
-            contacts = [e for e in ea if np.min(np.hypot(*(pb - e).T)) < dx] + \
-                       [e for e in eb if np.min(np.hypot(*(pa - e).T)) < dx]
-            for c in contacts:
-                pa = pa[np.hypot(*(pa - c).T) > 3 * dx]
-                pb = pb[np.hypot(*(pb - c).T) > 3 * dx]
-            if len(pa) == 0 or len(pb) == 0:
-                continue
-            for start in range(0, len(pa), 2048):
-                blk = pa[start:start + 2048]
-                d2 = ((blk[:, None, :] - pb[None, :, :]) ** 2).sum(-1)
-                k = int(np.argmin(d2))
-                d = math.sqrt(d2.flat[k])
-                if d < best:
-                    i, j = divmod(k, len(pb))
-                    mid = 0.5 * (blk[i] + pb[j])
-                    best = d
-                    where = f"between walls {na!r} and {nb!r} near ({mid[0]:.4g}, {mid[1]:.4g})"
+            (na, pa), (nb, pb) = sampled[a], sampled[b]
+            for _ in range(16):  # peel off contacts one at a time
+                if len(pa) == 0 or len(pb) == 0:
+                    break
+                d, pi, pj = _closest(pa, pb)
+                if d >= dx / 2:
+                    if d < best:
+                        mid = 0.5 * (pi + pj)
+                        best = d
+                        where = f"between walls {na!r} and {nb!r} near ({mid[0]:.4g}, {mid[1]:.4g})"
+                    break
+                contact = 0.5 * (pi + pj)
+                pa = pa[np.hypot(*(pa - contact).T) > 3 * dx]
+                pb = pb[np.hypot(*(pb - contact).T) > 3 * dx]
     return (best, where) if math.isfinite(best) else (None, "")
+
+
+def _closest(pa: np.ndarray, pb: np.ndarray):
+    best, bi, bj = math.inf, None, None
+    for start in range(0, len(pa), 2048):
+        blk = pa[start:start + 2048]
+        d2 = ((blk[:, None, :] - pb[None, :, :]) ** 2).sum(-1)
+        k = int(np.argmin(d2))
+        if d2.flat[k] < best:
+            i, j = divmod(k, len(pb))
+            best, bi, bj = float(d2.flat[k]), blk[i], pb[j]
+    return math.sqrt(best), bi, bj
 
 
 def _validate_effects(scene: Scene) -> None:

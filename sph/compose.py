@@ -21,7 +21,7 @@ import numpy as np
 from numba import get_num_threads, njit, prange
 
 from .effects.base import (CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, H, INV_H, MAX_DEV, N_COMMON, RHO0,
-                           SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, Effect)
+                           SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, WALL_RHO_MIN, Effect)
 from .kernels import KERNELS
 
 # no 'nnan'/'ninf': the guards must still see NaN and Inf
@@ -80,8 +80,15 @@ def chain_particles(fns_offsets) -> Callable:
 # ----------------------------------------------------------------------------------------------
 # loop builders
 # ----------------------------------------------------------------------------------------------
+# cells are 1/CELLS_PER_SUPPORT of the kernel support: the stencil is (2 R + 1)^2 cells, R = 2,
+# which scans 25 h^2 of area per particle instead of 36 h^2 with support-sized cells (the support
+# circle is 12.6 h^2); each stencil row is one contiguous range of the cell-sorted arrays
+CELLS_PER_SUPPORT = 2
+R = CELLS_PER_SUPPORT
+
+
 def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, with_walls: bool):
-    """prange over particles i; for each, the 3 rows of 3 neighbouring cells (each row one
+    """prange over particles i; for each, the 5 rows of 5 neighbouring cells (each row one
     contiguous range of the cell-sorted arrays); the chained pair body per neighbour."""
 
     @njit(parallel=True, fastmath=FASTMATH)
@@ -103,35 +110,43 @@ def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, w
             ci = cell[i]
             cyi = ci // ncx
             cxi = ci - cyi * ncx
-            cx_lo = max(cxi - 1, 0)
-            cx_hi = min(cxi + 1, ncx - 1)
+            cx_lo = max(cxi - R, 0)
+            cx_hi = min(cxi + R, ncx - 1)
             sax = 0.0
             say = 0.0
             sdr = 0.0
-            for cy in range(max(cyi - 1, 0), min(cyi + 2, ncy)):
-                row = cy * ncx
-                for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
-                    x_ij = xi - x[j]
-                    y_ij = yi - y[j]
-                    r2 = x_ij * x_ij + y_ij * y_ij
-                    if r2 >= support2 or j == i:
-                        continue
-                    q = np.sqrt(r2) * inv_h
-                    w = w_norm * kernel_w(q)
-                    f = f_norm * kernel_fq(q)
-                    if is_fluid:
-                        a, b, c = fluid_body(i, j, x_ij, y_ij, r2, w, f, x, y, vx, vy, rho, p, m, kind, prm, 0)
-                    else:
-                        a, b, c = wall_body(i, j, x_ij, y_ij, r2, w, f, x, y, vx, vy, rho, p, m, kind, prm, 0)
-                    sax += a
-                    say += b
-                    sdr += c
             if is_fluid:
+                for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
+                    row = cy * ncx
+                    for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                        x_ij = xi - x[j]
+                        y_ij = yi - y[j]
+                        r2 = x_ij * x_ij + y_ij * y_ij
+                        if r2 >= support2 or j == i:
+                            continue
+                        q = np.sqrt(r2) * inv_h
+                        a, b, c = fluid_body(i, j, x_ij, y_ij, r2, w_norm * kernel_w(q), f_norm * kernel_fq(q),
+                                             x, y, vx, vy, rho, p, m, kind, prm, 0)
+                        sax += a
+                        say += b
+                        sdr += c
                 a, b, c = particle_body(i, x, y, vx, vy, rho, p, m, kind, prm, 0)
                 ax[i] = sax + a
                 ay[i] = say + b
                 drho[i] = sdr + c
             else:
+                for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
+                    row = cy * ncx
+                    for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                        x_ij = xi - x[j]
+                        y_ij = yi - y[j]
+                        r2 = x_ij * x_ij + y_ij * y_ij
+                        if r2 >= support2 or j == i:
+                            continue
+                        q = np.sqrt(r2) * inv_h
+                        a, b, c = wall_body(i, j, x_ij, y_ij, r2, w_norm * kernel_w(q), f_norm * kernel_fq(q),
+                                            x, y, vx, vy, rho, p, m, kind, prm, 0)
+                        sdr += c
                 ax[i] = 0.0
                 ay[i] = 0.0
                 drho[i] = sdr
@@ -158,10 +173,10 @@ def make_summation_loop(kernel_w):
             ci = cell[i]
             cyi = ci // ncx
             cxi = ci - cyi * ncx
-            cx_lo = max(cxi - 1, 0)
-            cx_hi = min(cxi + 1, ncx - 1)
+            cx_lo = max(cxi - R, 0)
+            cx_hi = min(cxi + R, ncx - 1)
             s = m[i] * w0
-            for cy in range(max(cyi - 1, 0), min(cyi + 2, ncy)):
+            for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
                 row = cy * ncx
                 for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
                     x_ij = xi - x[j]
@@ -229,7 +244,7 @@ def gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
 
 
 @njit(parallel=True)
-def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind):
+def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind, prm):
     """Verlet (Verlet 1967; as DualSPHysics, Dominguez et al. 2022, doi:10.1007/s40571-021-00404-2):
 
         x^{n+1} = x^n + dt v^n + dt^2/2 a^n,
@@ -238,14 +253,19 @@ def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, k
     and every ``verlet_steps``-th step (``euler``) v^{n+1} = v^n + dt a^n, rho likewise, which
     couples the odd and even steps again. One force evaluation per step; centred in time, so the
     acoustic mode (rho, v) stays stable for c0 dt / h below about 1 (CFL 0.2 is used).
-    ``vx0, vy0, rho0_`` hold the values of step n-1 on entry and of step n on exit."""
+    ``vx0, vy0, rho0_`` hold the values of step n-1 on entry and of step n on exit. Wall particle
+    densities are floored at prm[WALL_RHO_MIN] (rho0 for dynamic boundaries, as DualSPHysics:
+    a wall below rho0 has negative pressure and would hold fluid to itself)."""
     two = 2.0 * dt
     half_dt2 = 0.5 * dt * dt
+    wall_floor = prm[WALL_RHO_MIN]
     for i in prange(x.size):
         r_new = rho[i] + dt * drho[i] if euler else rho0_[i] + two * drho[i]
         rho0_[i] = rho[i]
         rho[i] = r_new
-        if kind[i] == FLUID:
+        if kind[i] != FLUID:
+            rho[i] = max(r_new, wall_floor)
+        else:
             if euler:
                 u_new = vx[i] + dt * ax[i]
                 v_new = vy[i] + dt * ay[i]
@@ -279,15 +299,18 @@ def symplectic_predict(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kin
 
 
 @njit(parallel=True)
-def symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind):
+def symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind, prm):
     """Corrector: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^{n+1/2} + dt/2 v^{n+1},
     rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(drho/rho)^{n+1/2} dt. Stable for
     dissipative terms (strong artificial viscosity), where the Verlet leapfrog is not."""
     half = 0.5 * dt
+    wall_floor = prm[WALL_RHO_MIN]
     for i in prange(x.size):
         eps = -drho[i] / rho[i] * dt
         rho[i] = rho0_[i] * (2.0 - eps) / (2.0 + eps)
-        if kind[i] == FLUID:
+        if kind[i] != FLUID:
+            rho[i] = max(rho[i], wall_floor)
+        else:
             vx[i] = vx0[i] + dt * ax[i]
             vy[i] = vy0[i] + dt * ay[i]
             x[i] += half * vx[i]
@@ -412,10 +435,10 @@ def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, sym
                     x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
                     bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
                     cell_start, fill, order, grid_f, ncx, ncy, prm)
-                symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+                symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind, prm)
             else:
                 # 2. positions, velocities, densities to the next step (Verlet)
-                verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind)
+                verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind, prm)
             # 3. neighbours, [summation density], equation of state, forces at the new state
             (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
              bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0) = evaluate(

@@ -102,13 +102,16 @@ def derive(scene: Scene, particles=None) -> SphNumerics:
 
 
 def grid_for(scene: Scene, particles, support: float):
-    """Cell-list grid: cell size = kernel support, covering the domain and every wall particle."""
+    """Cell-list grid: cell size = kernel support / CELLS_PER_SUPPORT, covering the guard box
+    and every wall particle."""
+    from .compose import CELLS_PER_SUPPORT
     from .solver import guard_box
     x0, y0, x1, y1 = guard_box(scene)
     xs = np.concatenate([particles.x, [x0, x1]])
     ys = np.concatenate([particles.y, [y0, y1]])
     margin = support
+    cs = support / CELLS_PER_SUPPORT
     gx0, gy0 = xs.min() - margin, ys.min() - margin
-    ncx = int(math.ceil((xs.max() + margin - gx0) / support))
-    ncy = int(math.ceil((ys.max() + margin - gy0) / support))
-    return gx0, gy0, support, ncx, ncy
+    ncx = int(math.ceil((xs.max() + margin - gx0) / cs))
+    ncy = int(math.ceil((ys.max() + margin - gy0) / cs))
+    return gx0, gy0, cs, ncx, ncy

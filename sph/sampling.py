@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .compose import R
 from .effects.base import FLUID, INV_H, SUPPORT2, W_NORM
 
 
@@ -36,9 +37,9 @@ def make_interpolator(kernel_w):
             su = 0.0
             sv = 0.0
             sp = 0.0
-            for cy in range(max(cyi - 1, 0), min(cyi + 2, ncy)):
+            for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
                 row = cy * ncx
-                for j in range(cell_start[row + max(cxi - 1, 0)], cell_start[row + min(cxi + 1, ncx - 1) + 1]):
+                for j in range(cell_start[row + max(cxi - R, 0)], cell_start[row + min(cxi + R, ncx - 1) + 1]):
                     dxk = px[k] - x[j]
                     dyk = py[k] - y[j]
                     r2 = dxk * dxk + dyk * dyk

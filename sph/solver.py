@@ -172,6 +172,8 @@ class Simulation:
         prm[P.DT_VISC] = num.dt_limits.get("viscous", math.inf)
         prm[P.VERLET_STEPS] = s.numerics.verlet_steps
         prm[P.EXPANSION_GUARD] = 0.0 if s.effects.summation_density is not None else 1.0
+        # dynamic boundary particles never go below rho0 (DualSPHysics); others carry no density
+        prm[P.WALL_RHO_MIN] = s.fluid.rho0 if s.effects.dynamic_boundary is not None else 0.0
         for eff in self.effects:
             vals = eff.param_values(s, num)
             off = self.compiled.offsets[eff.name]

@@ -29,11 +29,11 @@ FLUID = 0
 WALL = 1
 
 # fixed slots of the parameter vector (SI units); effects' own parameters follow from N_COMMON
-H, INV_H, W_NORM, F_NORM, SUPPORT2, C0, RHO0, B, GAMMA, GX, GY, ETA2, NU, DT_FIXED, CFL, MAX_DEV, DT_VISC, VERLET_STEPS, EXPANSION_GUARD = range(19)
-N_COMMON = 19
+H, INV_H, W_NORM, F_NORM, SUPPORT2, C0, RHO0, B, GAMMA, GX, GY, ETA2, NU, DT_FIXED, CFL, MAX_DEV, DT_VISC, VERLET_STEPS, EXPANSION_GUARD, WALL_RHO_MIN = range(20)
+N_COMMON = 20
 COMMON_NAMES = ("h", "inv_h", "w_norm", "f_norm", "support2", "c0", "rho0", "B", "gamma", "gx", "gy",
                 "eta2", "nu", "dt_fixed", "cfl", "max_density_deviation", "dt_viscous",
-                "verlet_steps", "expansion_guard")
+                "verlet_steps", "expansion_guard", "wall_rho_min")
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,9 @@ Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007, CMC 5:173; 
 DualSPHysics, Dominguez et al. 2022, doi:10.1007/s40571-021-00404-2): several layers of fixed
 particles with mass that take part in every fluid sum; their own density follows the continuity
 equation with their fluid and wall neighbours, and their pressure the equation of state, so an
-approaching fluid particle compresses them and is pushed back.
+approaching fluid particle compresses them and is pushed back. Their density is floored at rho0
+(as DualSPHysics does "to prevent absorption of fluid particles by boundaries"): below rho0 the
+wall's Tait pressure is negative and holds a film of fluid on the wall.
 """
 from __future__ import annotations
 
