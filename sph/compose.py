@@ -87,69 +87,67 @@ CELLS_PER_SUPPORT = 2
 R = CELLS_PER_SUPPORT
 
 
-def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, with_walls: bool):
-    """prange over particles i; for each, the 5 rows of 5 neighbouring cells (each row one
-    contiguous range of the cell-sorted arrays); the chained pair body per neighbour."""
+def make_neighbour_sum(kernel_w, kernel_fq, body):
+    """Sum ``body`` over the neighbours j of particle i within the kernel support: the 2R+1 rows
+    of 2R+1 cells around i's cell, each row one contiguous range of the cell-sorted arrays."""
 
-    @njit(parallel=True, fastmath=FASTMATH)
-    def force_loop(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, ax, ay, drho, prm):
-        n = x.size
+    @njit(inline="always", fastmath=FASTMATH)
+    def neighbour_sum(i, x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, prm):
         inv_h = prm[INV_H]
         w_norm = prm[W_NORM]
         f_norm = prm[F_NORM]
         support2 = prm[SUPPORT2]
-        for i in prange(n):
-            is_fluid = kind[i] == FLUID
-            if not is_fluid and not with_walls:
-                ax[i] = 0.0
-                ay[i] = 0.0
-                drho[i] = 0.0
-                continue
-            xi = x[i]
-            yi = y[i]
-            ci = cell[i]
-            cyi = ci // ncx
-            cxi = ci - cyi * ncx
-            cx_lo = max(cxi - R, 0)
-            cx_hi = min(cxi + R, ncx - 1)
-            sax = 0.0
-            say = 0.0
-            sdr = 0.0
-            if is_fluid:
-                for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
-                    row = cy * ncx
-                    for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
-                        x_ij = xi - x[j]
-                        y_ij = yi - y[j]
-                        r2 = x_ij * x_ij + y_ij * y_ij
-                        if r2 >= support2 or j == i:
-                            continue
-                        q = np.sqrt(r2) * inv_h
-                        a, b, c = fluid_body(i, j, x_ij, y_ij, r2, w_norm * kernel_w(q), f_norm * kernel_fq(q),
-                                             x, y, vx, vy, rho, p, m, kind, prm, 0)
-                        sax += a
-                        say += b
-                        sdr += c
+        xi = x[i]
+        yi = y[i]
+        ci = cell[i]
+        cyi = ci // ncx
+        cxi = ci - cyi * ncx
+        cx_lo = max(cxi - R, 0)
+        cx_hi = min(cxi + R, ncx - 1)
+        sax = 0.0
+        say = 0.0
+        sdr = 0.0
+        for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
+            row = cy * ncx
+            for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                x_ij = xi - x[j]
+                y_ij = yi - y[j]
+                r2 = x_ij * x_ij + y_ij * y_ij
+                if r2 >= support2 or j == i:
+                    continue
+                q = np.sqrt(r2) * inv_h
+                a, b, c = body(i, j, x_ij, y_ij, r2, w_norm * kernel_w(q), f_norm * kernel_fq(q),
+                               x, y, vx, vy, rho, p, m, kind, prm, 0)
+                sax += a
+                say += b
+                sdr += c
+        return sax, say, sdr
+
+    return neighbour_sum
+
+
+def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, with_walls: bool):
+    """prange over particles i: the fluid pair body summed over a fluid particle's neighbours plus
+    its particle terms; the wall pair body (density rate only) for a wall particle."""
+    fluid_sum = make_neighbour_sum(kernel_w, kernel_fq, fluid_body)
+    wall_sum = make_neighbour_sum(kernel_w, kernel_fq, wall_body)
+
+    @njit(parallel=True, fastmath=FASTMATH)
+    def force_loop(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, ax, ay, drho, prm):
+        for i in prange(x.size):
+            if kind[i] == FLUID:
+                sax, say, sdr = fluid_sum(i, x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, prm)
                 a, b, c = particle_body(i, x, y, vx, vy, rho, p, m, kind, prm, 0)
                 ax[i] = sax + a
                 ay[i] = say + b
                 drho[i] = sdr + c
             else:
-                for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
-                    row = cy * ncx
-                    for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
-                        x_ij = xi - x[j]
-                        y_ij = yi - y[j]
-                        r2 = x_ij * x_ij + y_ij * y_ij
-                        if r2 >= support2 or j == i:
-                            continue
-                        q = np.sqrt(r2) * inv_h
-                        a, b, c = wall_body(i, j, x_ij, y_ij, r2, w_norm * kernel_w(q), f_norm * kernel_fq(q),
-                                            x, y, vx, vy, rho, p, m, kind, prm, 0)
-                        sdr += c
                 ax[i] = 0.0
                 ay[i] = 0.0
-                drho[i] = sdr
+                if with_walls:
+                    drho[i] = wall_sum(i, x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, prm)[2]
+                else:
+                    drho[i] = 0.0
 
     return force_loop
 
