@@ -64,16 +64,7 @@ def depth_profile(frame, xs: np.ndarray, lo: float, hi: float, ds: float) -> np.
 def _polyline(wall, spacing: float) -> np.ndarray:
     """The wall path's vertices, arcs sampled at most ``spacing`` apart."""
     from scenes import geometry as geo
-    pts = [np.asarray(wall.start, float)]
-    for kind, data in geo.path_pieces(wall):
-        if kind == "line":
-            pts.append(np.asarray(data[1], float))
-        else:
-            (cx, cy), r, a0, sweep = data
-            n = max(8, math.ceil(abs(sweep) * r / spacing))
-            ang = a0 + sweep * np.arange(1, n + 1) / n
-            pts.extend(np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang)]))
-    return np.array(pts)
+    return geo.path_polyline(wall, spacing)
 
 
 def bed_elevation(scene, xs: np.ndarray) -> np.ndarray:

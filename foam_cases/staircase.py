@@ -83,16 +83,7 @@ def make_grid(scene: Scene, cell: float) -> Grid:
 # ----------------------------------------------------------------------------------------------
 def polyline(wall: Wall, spacing: float) -> np.ndarray:
     """Vertices of the wall path with arcs sampled at most ``spacing`` apart, shape (M, 2)."""
-    pts = [np.asarray(wall.start, float)]
-    for kind, data in geo.path_pieces(wall):
-        if kind == "line":
-            pts.append(np.asarray(data[1], float))
-        else:
-            (cx, cy), r, a0, sweep = data
-            n = max(8, math.ceil(abs(sweep) * r / spacing))
-            ang = a0 + sweep * np.arange(1, n + 1) / n
-            pts.extend(np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang)]))
-    return np.array(pts)
+    return geo.path_polyline(wall, spacing)
 
 
 def _segment_distances(points: np.ndarray, line: np.ndarray):

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .model import ArcTo, LineTo, Side, Wall
+from .model import ArcTo, Side, Wall
 
 
 def _arc_angles(p0, seg: ArcTo) -> tuple[float, float, float]:
@@ -34,6 +34,20 @@ def path_pieces(wall: Wall):
         else:
             yield "line", (p0, seg.to)
         p0 = seg.to
+
+
+def path_polyline(wall: Wall, spacing: float) -> np.ndarray:
+    """Vertices of the wall path with arcs sampled at most ``spacing`` apart, shape (M, 2)."""
+    pts = [np.asarray(wall.start, float)]
+    for kind, data in path_pieces(wall):
+        if kind == "line":
+            pts.append(np.asarray(data[1], float))
+        else:
+            (cx, cy), r, a0, sweep = data
+            n = max(8, math.ceil(abs(sweep) * r / spacing))
+            ang = a0 + sweep * np.arange(1, n + 1) / n
+            pts.extend(np.column_stack([cx + r * np.cos(ang), cy + r * np.sin(ang)]))
+    return np.array(pts)
 
 
 def arc_radius_mismatch(wall: Wall) -> list[tuple[int, float, float]]:

@@ -31,7 +31,6 @@ from scenes.model import Scene
 from scenes.provenance import atomic_folder, write_json
 
 from .compose import threads
-from .effects.base import FLUID
 from .sampling import front_position, section_quantities
 from .solver import Simulation, SimulationUnstable
 
@@ -95,7 +94,7 @@ class Sampler:
         self.scene = scene
         self.ds = ds
         self.sections, self.probes, self.fronts = [], [], []
-        (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+        (_, y0), (_, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
         self.lines = []
         for s in scene.outputs.sections:
             lo = y0 if s.y_min is None else s.y_min

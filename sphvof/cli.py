@@ -7,9 +7,6 @@ OpenFOAM failure exits with 4. No traceback for any of them.
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import os
 import sys
 from pathlib import Path
 
