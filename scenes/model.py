@@ -174,6 +174,7 @@ class MonaghanViscosityParams:
     beta: float = spec("-", 0.0, 10.0, default=1.0)
     phi_factor: float = spec("-", 0.0, 1.0, lo_open=True, default=0.1,
                              doc="phi = phi_factor * h (the paper: 0.1)")
+    with_walls: bool = True  # false: between fluid particles only (no numerical wall friction)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -172,6 +172,7 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
     with atomic_folder(out) as tmp:
         fields = FieldWriter(tmp, times)
         sampler = Sampler(scene, ds=scene.numerics.dx / 2)
+        sim.warm_up()  # compile before the bar starts: its ETA is the solver's
         progress = Progress(scene.numerics.end_time, quiet)
         m0 = sim.mass()
         try:

@@ -147,6 +147,7 @@ class Simulation:
         self.info = np.zeros(10)
         self.res = np.zeros((C.NCHUNK, 6))
         self.dt_floor = 1e-4 * self.num.dt
+        self._warm = False
 
     # ------------------------------------------------------------------------------------------
     def parameters(self) -> np.ndarray:
@@ -251,6 +252,7 @@ class Simulation:
                                   self.p, self.m, self.kind, self.cell_start, self.grid_f, self.ncx,
                                   self.ncy, self.prm, np.zeros((1, 5)))
         self.stats.compile_seconds += time.perf_counter() - t0
+        self._warm = True
 
     # ------------------------------------------------------------------------------------------
     def snapshot(self) -> dict:
@@ -284,7 +286,7 @@ class Simulation:
         observers ``f(sim)``. On a guard failure the last good state (the previous event) is kept
         in ``self.last_good`` and :class:`SimulationUnstable` is raised."""
         end = self.scene.numerics.end_time if end_time is None else end_time
-        if self.stats.steps == 0 and self.stats.compile_seconds == 0.0:
+        if not self._warm:
             self.warm_up()
         stops = sorted({float(t) for t in events if self.t < t <= end + 1e-12} | {end})
         observers = list(observers)

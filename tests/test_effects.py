@@ -140,3 +140,26 @@ def test_fourtakas_keeps_a_hydrostatic_column_still():
         sim.evaluate()
         return np.abs(sim.drho).max()
     assert drho("fourtakas_diffusion") < 1e-2 * drho("molteni_colagrossi_diffusion")
+
+
+def test_monaghan_between_fluid_only_skips_wall_neighbours():
+    """``with_walls = false`` is the same term between fluid particles and nothing against walls."""
+    from sph.effects import base as P
+    from sph.effects.viscosity import monaghan, monaghan_fluid
+    prm = np.zeros(32)
+    prm[P.H], prm[P.C0] = 0.01, 20.0
+    off = 20
+    prm[off:off + 3] = 1.0, 1.0, 0.1
+    x = np.array([0.0, 0.008])
+    y = np.zeros(2)
+    vx = np.array([1.0, -1.0])          # approaching
+    vy = np.zeros(2)
+    rho = np.full(2, 1000.0)
+    m = np.full(2, 0.1)
+    args = (0, 1, -0.008, 0.0, 0.008**2, 0.0, -1e6, x, y, vx, vy, rho, np.zeros(2), m)
+    fluid = np.array([P.FLUID, P.FLUID], np.int32)
+    wall = np.array([P.FLUID, P.WALL], np.int32)
+    assert monaghan_fluid(*args, fluid, prm, off) == monaghan(*args, fluid, prm, off)
+    assert monaghan(*args, fluid, prm, off)[0] != 0.0
+    assert monaghan_fluid(*args, wall, prm, off) == (0.0, 0.0, 0.0)
+    assert monaghan(*args, wall, prm, off)[0] != 0.0

@@ -71,16 +71,15 @@ def dam_paper(tmp_path_factory):
 
 
 def test_modern_dam_break_against_martin_moyce(dam_modern):
-    """What the default preset reaches at coarse dx = 4 mm (measured: front +12/+9/+7 % at
-    T = 1/2/3, worst table point 15.2 %; height within 2.6 % up to tau = 1.84, 7 % at tau = 2,
-    18 % at tau = 2.7): the front within 20 % for T in [1, 3] (WCSPH and VOF codes run 5-15 %
-    ahead of the experiment, whose gate opened in finite time: interFoam here is +16 % at T = 1),
-    and the column height within 5 % for tau <= 1.84."""
+    """Issue 2's criteria for the default preset, at coarse dx = 4 mm: the surge front within
+    15 % of Martin & Moyce for T in [1, 3] (simulations run 5-15 % ahead of the experiment, whose
+    gate opened in finite time; interFoam here is +16 % at T = 1) and the residual column height
+    within 5 % for tau <= 3. Measured: front 14.5 % at worst (+11.7/+8.8/+6.8 % at T = 1/2/3),
+    height 4.3 % at worst. Closer than 10 % on the front only from T ~ 2 on."""
     meta, dev = dam_modern
     assert meta["status"] == "ok"
-    assert dev["front_max_abs_deviation_T_1_3"] < 0.20, dev["front_deviation"]
-    early = {k: v for k, v in dev["height_deviation"].items() if float(k.split("=")[1]) <= 1.84}
-    assert max(abs(v) for v in early.values()) < 0.05, early
+    assert dev["front_max_abs_deviation_T_1_3"] < 0.15, dev["front_deviation"]
+    assert dev["height_max_abs_deviation_tau_le_3"] < 0.05, dev["height_deviation"]
 
 
 def test_paper_dam_break_front(dam_paper):
@@ -91,11 +90,11 @@ def test_paper_dam_break_front(dam_paper):
     assert dev["front_max_abs_deviation_T_1_3"] < 0.15, dev["front_deviation"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 2's criteria, not met yet: the residual column drains "
-                   "too slowly late in the collapse (modern: 15-18 % at tau = 2.7; paper preset: "
-                   "about 57 %, its walls and viscosity hold the column), and the modern front is "
-                   "15-18 % ahead at T ~ 1; strict, so meeting them turns this red")
-@pytest.mark.parametrize("which", ["dam_modern", "dam_paper"])
+@pytest.mark.xfail(strict=True, reason="issue 2's criteria, not met by the paper preset: its residual "
+                   "column drains far too slowly (about 57 % high at tau = 3: alpha = 1.2 at c0 = "
+                   "24 m/s is a viscosity of ~0.017 m^2/s, and massless walls with summation "
+                   "density hold the column); strict, so meeting them turns this red")
+@pytest.mark.parametrize("which", ["dam_paper"])
 def test_dam_break_against_martin_moyce(which, request):
     """Surge front within 15 % of Martin & Moyce for T in [1, 3] (simulations run ahead of the
     experiment, whose gate opened in finite time: 5-15 % is typical for WCSPH and VOF), and the

@@ -8,7 +8,9 @@ the paper writes it (Eq. 3-4):
     a_i = - sum_j m_j Pi_ij grad_i W_ij                                    [m/s^2]
 
 with c_ij = c0 (the Tait sound speed varies by < 1 % at |rho/rho0 - 1| < 1 %) and rho_ij the pair
-mean. Applied between all pairs with mass (fluid-fluid and fluid-wall).
+mean. Applied between all pairs with mass, or (``with_walls = false``: ``monaghan_fluid``) between
+fluid particles only: against fixed wall particles the term is a numerical no-slip friction about
+h thick, which a flow at Re ~ 1e5 (the dam break) does not have.
 
 Laminar viscosity (Morris, Fox & Zhu 1997, J. Comput. Phys. 136:214, doi:10.1006/jcph.1997.5776):
 
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .base import C0, ETA2, H, NU, Effect
+from .base import C0, ETA2, FLUID, H, NU, Effect
 
 
 @njit(cache=True)
@@ -36,6 +38,13 @@ def monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind,
 
 
 @njit(cache=True)
+def monaghan_fluid(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
+    if kind[j] != FLUID:
+        return 0.0, 0.0, 0.0
+    return monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off)
+
+
+@njit(cache=True)
 def morris(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     rho_i = rho[i]
     rho_j = rho[j]
@@ -49,7 +58,8 @@ def monaghan_viscosity(params) -> Effect:
         name="monaghan_viscosity",
         summary="Pi_ij = (-alpha c phi_ij + beta phi_ij^2)/rho_ij for approaching pairs (paper Eq. 3-4)",
         reference="Monaghan (1992) doi:10.1146/annurev.aa.30.090192.002551",
-        param_names=("alpha", "beta", "phi_factor"), fluid_pair=monaghan,
+        param_names=("alpha", "beta", "phi_factor"),
+        fluid_pair=monaghan if params.with_walls else monaghan_fluid,
         param_values=lambda scene, num: (params.alpha, params.beta, params.phi_factor),
     )
 
