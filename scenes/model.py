@@ -198,6 +198,9 @@ class RepulsiveWallParams:
                             doc="cut-off r0 = r0_factor * dx (fluid particles start dx/2 off walls)")
     spacing: float = spec("m", 0.0, None, default=0.0,
                           doc="wall particle spacing (0: the fluid dx)")
+    layers: int = spec("-", 1, 8, default=1,
+                       doc="1: one massless line (force only); more: layers with mass rho0 s^2 at "
+                           "rho0 that also give the fluid's kernel sums their support")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -51,14 +51,37 @@ def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
                 p, _ = geo.sample_path(wall, dx, off)
                 pts.append(p)
     elif eff.repulsive_wall is not None:
-        spacing, massive = (eff.repulsive_wall.spacing or dx), False
+        rw = eff.repulsive_wall
+        spacing, massive = (rw.spacing or dx), rw.layers > 1
         for wall in scene.geometry.walls:
+            # a massless line on the wall itself (the force); with layers > 1, layers - 1 more
+            # lines with mass behind it, at (k + 1/2) spacing like a lattice continued into the
+            # solid, so that the fluid's kernel sums have their support (massive ones tagged below)
             pts.append(geo.sample_path(wall, spacing, 0.0)[0])
+            for off in geo.wall_layer_offsets(wall.side, rw.layers - 1, spacing):
+                pts.append(geo.sample_path(wall, spacing, off)[0])
     else:
         return np.zeros((0, 2)), dx, False
     allp = np.vstack(pts) if pts else np.zeros((0, 2))
-    keep = geo.dedupe(allp, 0.5 * spacing)
+    # where walls meet, keep one of two particles closer than 0.4 spacing (layers are 0.5 apart)
+    keep = geo.dedupe(allp, 0.4 * spacing)
     return allp[keep], spacing, massive
+
+
+def wall_masses(scene: Scene, walls: np.ndarray, spacing: float, massive: bool) -> np.ndarray:
+    """Dynamic boundaries: every particle rho0 s^2. Repulsive walls: 0 on the force line (on a
+    wall path), rho0 s^2 on the support layers behind it (layers > 1)."""
+    rho0 = scene.fluid.rho0
+    if not massive:
+        return np.zeros(len(walls))
+    m = np.full(len(walls), rho0 * spacing * spacing)
+    if scene.effects.repulsive_wall is not None:
+        for wall in scene.geometry.walls:
+            # on the path: within spacing/4 of a fine sampling of it (support layers are >= s/2 off)
+            line, _ = geo.sample_path(wall, spacing / 16, 0.0)
+            d, _ = cKDTree(line).query(walls)
+            m[d < 0.25 * spacing] = 0.0
+    return m
 
 
 def fluid_points(scene: Scene, walls: np.ndarray, wall_spacing: float, massive: bool):
@@ -75,7 +98,7 @@ def fluid_points(scene: Scene, walls: np.ndarray, wall_spacing: float, massive: 
     if len(walls):
         # fluid must not overlap the wall particles: a dynamic-boundary layer sits dx from the
         # first fluid row, a repulsive wall line dx/2 from it
-        clearance = 0.75 * dx if massive else 0.4 * dx
+        clearance = 0.75 * dx if scene.effects.dynamic_boundary is not None else 0.4 * dx
         d, _ = cKDTree(walls).query(p)
         ok = d >= clearance
         p, v, s = p[ok], v[ok], s[ok]
@@ -103,14 +126,14 @@ def make_particles(scene: Scene, c0: float, support: float) -> Particles:
     rho = np.full(nf + nw, rho0)
     if scene.effects.continuity_density is not None:
         rho[:nf] = hydrostatic_density(rho0, c0, gamma, g_abs, fsurf - fp[:, 1])
-    if massive and nw:
+    if massive and nw and scene.effects.dynamic_boundary is not None:
         # wall particles under water start hydrostatic too (surface of the nearest fluid)
         d, k = cKDTree(fp).query(walls, distance_upper_bound=support)
         near = np.isfinite(d)
         depth = np.zeros(nw)
         depth[near] = fsurf[k[near]] - walls[near, 1]
         rho[nf:] = hydrostatic_density(rho0, c0, gamma, g_abs, depth)
-    m = np.concatenate([np.full(nf, rho0 * dx * dx), np.full(nw, rho0 * dx * dx if massive else 0.0)])
+    m = np.concatenate([np.full(nf, rho0 * dx * dx), wall_masses(scene, walls, wall_spacing, massive)])
     kind = np.concatenate([np.full(nf, FLUID, np.int32), np.full(nw, WALL, np.int32)])
     return Particles(x=x, y=y, vx=vx, vy=vy, rho=rho, m=m, kind=kind,
                      pid=np.arange(nf + nw, dtype=np.int64), wall_spacing=wall_spacing)

@@ -91,9 +91,10 @@ def test_paper_dam_break_front(dam_paper):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 2's criteria, not met by the paper preset: its residual "
-                   "column drains far too slowly (about 57 % high at tau = 3: alpha = 1.2 at c0 = "
-                   "24 m/s is a viscosity of ~0.017 m^2/s, and massless walls with summation "
-                   "density hold the column); strict, so meeting them turns this red")
+                   "column drains far too slowly (about 57 % high at tau = 3). Not the viscosity "
+                   "(alpha = 0.1: still 40 %) nor the walls' kernel deficit (repulsive_wall.layers = 4 "
+                   "with mass: 47 %); suspect: summation density with the clamped EOS leaves a layer "
+                   "~2h deep under the free surface at p = 0. Strict, so meeting them turns this red")
 @pytest.mark.parametrize("which", ["dam_paper"])
 def test_dam_break_against_martin_moyce(which, request):
     """Surge front within 15 % of Martin & Moyce for T in [1, 3] (simulations run ahead of the
