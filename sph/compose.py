@@ -152,38 +152,23 @@ def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, w
     return force_loop
 
 
-def make_summation_loop(kernel_w):
+@njit(cache=True)
+def _summation_pair(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
+    return 0.0, 0.0, m[j] * w_ij
+
+
+def make_summation_loop(kernel_w, kernel_fq):
     """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5); ``scratch`` unused
     (kept so that a renormalised variant can read old densities while writing new ones)."""
+    density_sum = make_neighbour_sum(kernel_w, kernel_fq, _summation_pair)
 
     @njit(parallel=True, fastmath=FASTMATH)
     def summation_loop(x, y, m, kind, rho, scratch, cell, cell_start, ncx, ncy, prm):
-        n = x.size
-        inv_h = prm[INV_H]
-        w_norm = prm[W_NORM]
-        support2 = prm[SUPPORT2]
-        w0 = w_norm * kernel_w(0.0)
-        for i in prange(n):
-            if kind[i] != FLUID:
-                continue
-            xi = x[i]
-            yi = y[i]
-            ci = cell[i]
-            cyi = ci // ncx
-            cxi = ci - cyi * ncx
-            cx_lo = max(cxi - R, 0)
-            cx_hi = min(cxi + R, ncx - 1)
-            s = m[i] * w0
-            for cy in range(max(cyi - R, 0), min(cyi + R + 1, ncy)):
-                row = cy * ncx
-                for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
-                    x_ij = xi - x[j]
-                    y_ij = yi - y[j]
-                    r2 = x_ij * x_ij + y_ij * y_ij
-                    if r2 >= support2 or j == i:
-                        continue
-                    s += m[j] * w_norm * kernel_w(np.sqrt(r2) * inv_h)
-            rho[i] = s
+        w0 = prm[W_NORM] * kernel_w(0.0)
+        for i in prange(x.size):
+            if kind[i] == FLUID:
+                rho[i] = m[i] * w0 + density_sum(i, x, y, x, y, rho, rho, m, kind, cell, cell_start,
+                                                 ncx, ncy, prm)[2]
 
     return summation_loop
 
@@ -508,7 +493,10 @@ _CACHE: dict[tuple, Compiled] = {}
 def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_summation: bool,
             integrator: str = "verlet") -> Compiled:
     """Build (or fetch) the compiled loops for this kernel, set of effects and integrator."""
-    key = (kernel_name, tuple(e.name for e in effects), eos.__name__, with_summation, integrator)
+    # the structure is the functions chosen, not just the effect names: a variant of an effect
+    # (monaghan vs monaghan_fluid) is another loop
+    key = (kernel_name, tuple((e.name, *(f.__name__ for f in e.compiled_functions())) for e in effects),
+           eos.__name__, with_summation, integrator)
     if key in _CACHE:
         return _CACHE[key]
     kern = KERNELS[kernel_name]
@@ -525,7 +513,7 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_s
         off += len(e.param_names)
     force = make_force_loop(kern.w, kern.fq, chain_pairs(fluid_pairs), chain_pairs(wall_pairs),
                             chain_particles(particles), with_walls=bool(wall_pairs))
-    summ = make_summation_loop(kern.w)
+    summ = make_summation_loop(kern.w, kern.fq)
     eos_loop = make_eos_loop(eos)
     adv = make_advance(force, summ, eos_loop, with_summation, symplectic=integrator == "symplectic")
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=off, force_loop=force,

@@ -43,3 +43,16 @@ def test_disabled_effects_are_never_compiled_nor_evaluated():
                     "effects.monaghan_viscosity=off", "effects.laminar_viscosity=on")
     assert {"molteni_colagrossi", "morris"} <= set(swapped["compiled"])
     assert not {"fourtakas", "monaghan", "liu_repulsion"} & set(swapped["compiled"])
+
+
+def test_effect_variants_are_different_loops():
+    """Two scenes whose effects share names but not functions (Monaghan with and without walls)
+    must not share a compiled loop (the memo key is the structure, not the names)."""
+    from scenes import load_scene
+    from sph.solver import Simulation
+    a = Simulation(load_scene("hydrostatic_tank", overrides=["numerics.dx=0.02"]))
+    b = Simulation(load_scene("hydrostatic_tank", overrides=["numerics.dx=0.02",
+                                                             "effects.monaghan_viscosity.with_walls=false"]))
+    assert a.compiled is not b.compiled
+    assert a.compiled.key != b.compiled.key
+    assert a.effect_names() == b.effect_names()
