@@ -158,12 +158,11 @@ def _summation_pair(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m
 
 
 def make_summation_loop(kernel_w, kernel_fq):
-    """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5); ``scratch`` unused
-    (kept so that a renormalised variant can read old densities while writing new ones)."""
+    """rho_i = m_i W(0) + sum_j m_j W_ij for fluid particles (paper Eq. 5)."""
     density_sum = make_neighbour_sum(kernel_w, kernel_fq, _summation_pair)
 
     @njit(parallel=True, fastmath=FASTMATH)
-    def summation_loop(x, y, m, kind, rho, scratch, cell, cell_start, ncx, ncy, prm):
+    def summation_loop(x, y, m, kind, rho, cell, cell_start, ncx, ncy, prm):
         w0 = prm[W_NORM] * kernel_w(0.0)
         for i in prange(x.size):
             if kind[i] == FLUID:
@@ -378,7 +377,7 @@ def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, sym
         gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
                bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
         if with_summation:
-            summation_loop(bx, by, bm, bkind, brho, drho, bcell, cell_start, ncx, ncy, prm)
+            summation_loop(bx, by, bm, bkind, brho, bcell, cell_start, ncx, ncy, prm)
         eos_loop(brho, p, prm)
         force_loop(bx, by, bvx, bvy, brho, p, bm, bkind, bcell, cell_start, ncx, ncy, ax, ay, drho, prm)
         return (bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
@@ -459,17 +458,7 @@ def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, sym
         return (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
                 bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
 
-    return advance
-
-
-@njit
-def sort_once(x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
-              bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
-              cell_start, fill, order, grid_f, ncx, ncy):
-    compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
-    counting_sort(cell, cell_start, fill, order)
-    gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
-           bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
+    return evaluate, advance
 
 
 # ----------------------------------------------------------------------------------------------
@@ -483,6 +472,7 @@ class Compiled:
     force_loop: Callable
     summation_loop: Callable
     eos_loop: Callable
+    evaluate: Callable
     advance: Callable
     with_summation: bool
 
@@ -515,9 +505,10 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_s
                             chain_particles(particles), with_walls=bool(wall_pairs))
     summ = make_summation_loop(kern.w, kern.fq)
     eos_loop = make_eos_loop(eos)
-    adv = make_advance(force, summ, eos_loop, with_summation, symplectic=integrator == "symplectic")
+    evaluate, adv = make_advance(force, summ, eos_loop, with_summation, symplectic=integrator == "symplectic")
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=off, force_loop=force,
-                    summation_loop=summ, eos_loop=eos_loop, advance=adv, with_summation=with_summation)
+                    summation_loop=summ, eos_loop=eos_loop, evaluate=evaluate, advance=adv,
+                    with_summation=with_summation)
     _CACHE[key] = comp
     return comp
 

@@ -207,27 +207,18 @@ class Simulation:
         (self.x, self.y, self.vx, self.vy, self.rho, self.m, self.kind, self.pid, self.cell,
          self.vx0, self.vy0, self.rho0, *self.buf) = out
 
-    def sort(self):
-        """Sort all particles by cell (as every step does)."""
-        b = self.buf
-        C.sort_once(*self._primary(), *b, self.cell_start, self.fill, self.order, self.grid_f,
-                    self.ncx, self.ncy)
-        self._swap_arrays((*b, *self._primary()))
-
     def _primary(self):
         return (self.x, self.y, self.vx, self.vy, self.rho, self.m, self.kind, self.pid, self.cell,
                 self.vx0, self.vy0, self.rho0)
 
     def evaluate(self):
-        """Sort, density stage, EOS and forces at the current state (no time advance)."""
-        comp = self.compiled
-        self.sort()
-        if comp.with_summation:
-            comp.summation_loop(self.x, self.y, self.m, self.kind, self.rho, self.drho, self.cell,
-                                self.cell_start, self.ncx, self.ncy, self.prm)
-        comp.eos_loop(self.rho, self.p, self.prm)
-        comp.force_loop(self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.cell,
-                        self.cell_start, self.ncx, self.ncy, self.ax, self.ay, self.drho, self.prm)
+        """The compiled evaluation stage of a step at the current state (no time advance):
+        neighbour sort, [summation density], EOS, forces."""
+        out = self.compiled.evaluate(
+            self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.pid,
+            self.ax, self.ay, self.drho, self.cell, self.vx0, self.vy0, self.rho0, *self.buf,
+            self.cell_start, self.fill, self.order, self.grid_f, self.ncx, self.ncy, self.prm)
+        self._swap_arrays(out)
         fl = self.kind == P.FLUID
         self.info[6] = float(np.max(self.vx[fl] ** 2 + self.vy[fl] ** 2, initial=0.0))
         self.info[7] = float(np.max(self.ax[fl] ** 2 + self.ay[fl] ** 2, initial=0.0))

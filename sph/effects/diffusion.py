@@ -23,13 +23,17 @@ from .base import C0, ETA2, FLUID, GX, GY, H, RHO0, Effect
 
 
 @njit(cache=True)
+def _diffusion_rate(psi, r2_ij, f_ij, m_j, rho_j, prm, off):
+    """delta h c0 psi (x_ji . grad_i W_ij) / (r^2 + eta^2) V_j, with x_ji . grad_i W = -r2 f (> 0)."""
+    return prm[off] * prm[H] * prm[C0] * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * m_j / rho_j
+
+
+@njit(cache=True)
 def molteni_colagrossi(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     if kind[j] != FLUID:
         return 0.0, 0.0, 0.0
     psi = 2.0 * (rho[j] - rho[i])
-    # x_ji . grad_i W = -(x_ij . x_ij) f_ij = -r2 f_ij  (> 0)
-    d = prm[off] * prm[H] * prm[C0] * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * m[j] / rho[j]
-    return 0.0, 0.0, d
+    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, m[j], rho[j], prm, off)
 
 
 @njit(cache=True)
@@ -39,8 +43,7 @@ def fourtakas(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind
     c0 = prm[C0]
     rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0)
     psi = 2.0 * (rho[j] - rho[i] - rho_h_ji)
-    d = prm[off] * prm[H] * c0 * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * m[j] / rho[j]
-    return 0.0, 0.0, d
+    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, m[j], rho[j], prm, off)
 
 
 def molteni_colagrossi_diffusion(params) -> Effect:
