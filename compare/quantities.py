@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 
+from scenes import geometry as geo
+
 from .sampling import FrontBand, ProbePoint, SectionLine
 
 UNITS = {"depth": "m", "q": "m^2/s", "mean_u": "m/s", "max_u": "m/s", "front": "m", "p": "Pa",
@@ -74,7 +76,7 @@ def bed_elevation(scene, xs: np.ndarray) -> np.ndarray:
     xs = np.atleast_1d(np.asarray(xs, float))
     zb = np.full(xs.shape, np.inf)
     eps = 1e-9 * (x1 - x0)
-    for wall in scene.geometry.walls:
+    for wall in geo.all_walls(scene.geometry):
         pts = _polyline(wall, (x1 - x0) / 2000.0)
         for a, b in zip(pts[:-1], pts[1:]):
             lo, hi = min(a[0], b[0]), max(a[0], b[0])

@@ -96,7 +96,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
         alpha_grid = np.zeros((grid.ny, grid.nx))
         U_grid = np.zeros((grid.ny, grid.nx, 3))
         for region in scene.geometry.water:
-            frac = cell_fractions(region.polygon, grid, st.keep)
+            frac = cell_fractions(geo.water_polygon(scene.geometry, region), grid, st.keep)
             alpha_grid += frac
             U_grid[..., 0] += frac * region.velocity[0]
             U_grid[..., 1] += frac * region.velocity[1]
@@ -120,7 +120,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
             write_foam_file(tmp / rel, data, field=rel in FIELD_FILES, class_=CLASSES.get(rel))
         (tmp / "case.foam").write_text("")
 
-        exact_area = sum(geo.polygon_area(w.polygon) for w in scene.geometry.water)
+        exact_area = sum(geo.polygon_area(geo.water_polygon(scene.geometry, w)) for w in scene.geometry.water)
         water_mesh = float(np.sum(alpha * volumes))
         info = {
             "scene": scene.name, "scene_hash": scene_hash(scene),

@@ -227,7 +227,7 @@ class Staircase:
 
 def build_staircase(scene: Scene, cell: float) -> Staircase:
     grid = make_grid(scene, cell)
-    walls = scene.geometry.walls
+    walls = geo.all_walls(scene.geometry)
     owner = np.full((grid.ny, grid.nx), -1, dtype=int)
     for k, wall in enumerate(walls):
         solid = wall_solid(wall, grid)
@@ -271,7 +271,7 @@ def _opening_at(scene: Scene, p, tol: float):
 
 def _label_edges(st: Staircase, scene: Scene) -> None:
     g, keep, owner = st.grid, st.keep, st.owner
-    walls = scene.geometry.walls
+    walls = geo.all_walls(scene.geometry)
     h = min(g.hx, g.hy)
     lines = [polyline(w, h / 4) for w in walls]
     kinds = st.patch_kind

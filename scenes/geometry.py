@@ -226,3 +226,69 @@ def lattice_in_polygon(poly, dx: float) -> np.ndarray:
     X, Y = np.meshgrid(xs, ys, indexing="xy")
     pts = np.column_stack([X.ravel(), Y.ravel()])
     return pts[points_in_polygon(pts, p)]
+
+
+# ----------------------------------------------------------------------------------------------
+# structures that expand into walls, and water regions cut by them
+# ----------------------------------------------------------------------------------------------
+def baffle_walls(baffle) -> tuple[Wall, ...]:
+    """The plate pieces of a baffle between its open holes, bottom to top (thin walls)."""
+    from .model import LineTo
+    edges = [baffle.bottom]
+    for lo, hi in baffle.holes():
+        edges += [lo, hi]
+    edges.append(baffle.top)
+    walls = []
+    for k in range(0, len(edges), 2):
+        lo, hi = edges[k], edges[k + 1]
+        if hi - lo > 1e-9:
+            walls.append(Wall(name=f"{baffle.name}_{len(walls)}", start=(baffle.x, lo),
+                              segments=(LineTo(to=(baffle.x, hi)),), side=Side.both,
+                              thickness=baffle.thickness))
+    return tuple(walls)
+
+
+def gate_wall(gate) -> Wall:
+    """The skin plate of a radial gate: an arc about the trunnion from the lip up to ``top``."""
+    from .model import ArcTo
+    tx, ty = gate.trunnion
+    dy = gate.top - ty
+    top = (tx - math.sqrt(gate.radius**2 - dy**2), gate.top)
+    # the lip lies below the trunnion and upstream of it: travelling up the upstream face of the
+    # circle is clockwise about the trunnion
+    return Wall(name=gate.name, start=gate.lip, segments=(ArcTo(to=top, center=(tx, ty), clockwise=True),),
+                side=Side.both, thickness=gate.thickness)
+
+
+def all_walls(geometry) -> tuple[Wall, ...]:
+    """Every wall of the scene: the listed walls, then the baffles' plates and the gates' skin
+    plates. Solvers, the mesher and the samplers read walls through this function only."""
+    out = list(geometry.walls)
+    for b in geometry.baffles:
+        out.extend(baffle_walls(b))
+    for g in geometry.radial_gates:
+        out.append(gate_wall(g))
+    return tuple(out)
+
+
+def water_polygon(geometry, region, spacing: float = 0.01) -> tuple[tuple[float, float], ...]:
+    """The region's polygon, less the trunnion-side disk of each gate in ``region.cut_by`` (arcs
+    as chords at most ``spacing`` apart: the area error is below 1e-6 of the region's).
+    Without ``cut_by`` it is ``region.polygon`` itself."""
+    if not region.cut_by:
+        return tuple(tuple(map(float, p)) for p in region.polygon)
+    import shapely
+    from shapely.geometry import Polygon
+    gates = {g.name: g for g in geometry.radial_gates}
+    shape = Polygon(region.polygon)
+    for name in region.cut_by:
+        g = gates[name]
+        n = max(64, math.ceil(2 * math.pi * g.radius / spacing))
+        ang = 2 * math.pi * np.arange(n) / n
+        tx, ty = g.trunnion
+        disk = Polygon(np.column_stack([tx + g.radius * np.cos(ang), ty + g.radius * np.sin(ang)]))
+        shape = shape.difference(disk)
+    if shape.geom_type == "MultiPolygon":
+        shape = max(shape.geoms, key=lambda s: s.area)
+    shape = shapely.normalize(shape)
+    return tuple((float(x), float(y)) for x, y in list(shape.exterior.coords)[:-1])

@@ -98,10 +98,83 @@ class Wall:
 
 @dataclass(frozen=True, kw_only=True)
 class WaterRegion:
-    """Water at rest at t = 0 inside a polygon [m]."""
+    """Water at rest at t = 0 inside a polygon [m].
+
+    ``cut_by`` names radial gates whose skin plate bounds the region: the polygon's part on the
+    trunnion side of the plate's circle is removed, so the water follows the curved plate exactly
+    whatever the gate's parameters (:func:`scenes.geometry.water_polygon`)."""
     name: str
     polygon: tuple[Point, ...]
     velocity: Point = (0.0, 0.0)
+    cut_by: tuple[str, ...] = ()
+
+
+class HoleLayout(str, enum.Enum):
+    """Which of a baffle's three holes are open (the paper's seven layouts, Table 3)."""
+    bottom = "bottom"
+    middle = "middle"
+    surface = "surface"
+    bottom_middle = "bottom+middle"
+    bottom_surface = "bottom+surface"
+    middle_surface = "middle+surface"
+    all = "all"
+
+    def open_holes(self) -> tuple[str, ...]:
+        return ("bottom", "middle", "surface") if self is HoleLayout.all else tuple(self.value.split("+"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Baffle:
+    """A thin vertical plate x = const from ``bottom`` to ``top`` with rectangular holes of height
+    ``hole_height``; ``layout`` says which of the three holes (bottom edges at ``hole_bottoms``:
+    bottom, middle, surface) are open. It becomes thin walls (``side = "both"``) between the open
+    holes (:func:`scenes.geometry.all_walls`), named ``NAME`` + ``_0``, ``_1``, ... upwards."""
+    name: str
+    x: float
+    bottom: float
+    top: float
+    layout: HoleLayout = HoleLayout.bottom
+    hole_height: float = spec("m", 0.0, None, lo_open=True, default=3.0)
+    hole_bottoms: tuple[float, float, float] = spec(
+        "m", doc="bottom edge elevations of the bottom, middle and surface holes")
+    thickness: float = spec("m", 0.0, None, default=0.0, doc="solid thickness for the VOF mesher")
+
+    def holes(self) -> tuple[tuple[float, float], ...]:
+        """(lower, upper) elevations of the open holes, ascending [m]."""
+        names = ("bottom", "middle", "surface")
+        return tuple(sorted((self.hole_bottoms[names.index(n)], self.hole_bottoms[names.index(n)]
+                             + self.hole_height) for n in self.layout.open_holes()))
+
+
+@dataclass(frozen=True, kw_only=True)
+class RadialGate:
+    """A radial (Tainter) gate: a skin plate, an arc of ``radius`` about a trunnion downstream of
+    it, whose lip stands ``opening`` above the sill at (``sill_x``, ``sill``); the trunnion is
+    ``trunnion_height`` above the sill; the plate ends at elevation ``top``. It becomes one thin
+    wall (``side = "both"``) named NAME (:func:`scenes.geometry.all_walls`)."""
+    name: str
+    sill_x: float = spec("m", doc="x of the lip (and of the sill below it)")
+    sill: float = spec("m", doc="sill elevation")
+    opening: float = spec("m", 0.0, None, lo_open=True, doc="lip height above the sill")
+    radius: float = spec("m", 0.0, None, lo_open=True)
+    trunnion_height: float = spec("m", 0.0, None, lo_open=True, doc="trunnion above the sill")
+    top: float = spec("m", doc="elevation of the skin plate's upper end")
+    thickness: float = spec("m", 0.0, None, default=0.0, doc="solid thickness for the VOF mesher")
+
+    @property
+    def lip(self) -> Point:
+        return (self.sill_x, self.sill + self.opening)
+
+    @property
+    def trunnion(self) -> Point:
+        rise = self.trunnion_height - self.opening
+        return (self.sill_x + (self.radius**2 - rise**2) ** 0.5, self.sill + self.trunnion_height)
+
+    @property
+    def lip_angle_deg(self) -> float:
+        """Angle of the skin plate's tangent at the lip against the horizontal [deg]."""
+        import math
+        return math.degrees(math.acos((self.trunnion_height - self.opening) / self.radius))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -126,6 +199,8 @@ class Geometry:
     walls: tuple[Wall, ...]
     water: tuple[WaterRegion, ...]
     openings: tuple[Opening, ...] = ()
+    baffles: tuple[Baffle, ...] = ()
+    radial_gates: tuple[RadialGate, ...] = ()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -211,6 +286,24 @@ class DynamicBoundaryParams:
 
 
 @dataclass(frozen=True, kw_only=True)
+class OutletParams:
+    """Fluid that crosses an ``outlet`` opening of the geometry leaves the simulation; its volume
+    is counted (SPH: the particle is removed; VOF: an outflow patch)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class CalmReachParams:
+    """A reach x_start <= x <= x_end where speeds above ``max_speed`` relax towards it, so the
+    flow leaves calm and nothing reflects from the outlet (the paper's 1 m/s slow-flow reach)."""
+    x_start: float = spec("m")
+    x_end: float = spec("m")
+    max_speed: float = spec("m/s", 0.0, None, default=1.0)
+    relaxation_time: float = spec("s", 0.0, None, lo_open=True, default=0.2)
+    ramp: float = spec("m", 0.0, None, default=5.0,
+                       doc="the damping grows linearly from 0 over the reach's first `ramp` metres")
+
+
+@dataclass(frozen=True, kw_only=True)
 class Effects:
     """The physics to simulate. A field left as ``None`` (a table absent from TOML) is neither
     compiled nor evaluated."""
@@ -224,6 +317,8 @@ class Effects:
     gravity: Optional[GravityParams] = None
     repulsive_wall: Optional[RepulsiveWallParams] = None
     dynamic_boundary: Optional[DynamicBoundaryParams] = None
+    outlet: Optional[OutletParams] = None
+    calm_reach: Optional[CalmReachParams] = None
 
     def enabled(self) -> tuple[str, ...]:
         """Names of the effects the scene asks for, in declaration order."""
@@ -252,6 +347,9 @@ class Numerics:
     end_time: float = spec("s", 0.0, None, lo_open=True, default=1.0)
     max_density_deviation: float = spec("-", 0.0, 1.0, lo_open=True, default=0.1,
                                         doc="stop when |rho/rho0 - 1| exceeds this anywhere")
+    checkpoint_interval: float = spec("s", 0.0, None, default=0.0,
+                                      doc="write a restart state every interval of simulated "
+                                          "time (0: never); `sphvof run --resume` continues from it")
 
 
 # ----------------------------------------------------------------------------------------------

@@ -35,9 +35,11 @@ def _validate_geometry(scene: Scene) -> None:
              f"{g.domain.upper}; allowed: lower < upper in x and y")
     if not g.water:
         _err("geometry.water: no water region; allowed: at least one [[geometry.water]] polygon")
-    names = [w.name for w in g.walls]
+    _validate_structures(scene)
+    walls = geo.all_walls(g)
+    names = [w.name for w in walls]
     if len(set(names)) != len(names):
-        _err(f"geometry.walls: duplicate names {names}; allowed: unique names")
+        _err(f"geometry.walls: duplicate names {names} (baffles and gates included); allowed: unique names")
     for k, wall in enumerate(g.walls):
         if not wall.segments:
             _err(f"geometry.walls[{k}].segments: empty for wall {wall.name!r}; allowed: at least one")
@@ -49,6 +51,11 @@ def _validate_geometry(scene: Scene) -> None:
         key = f"geometry.water[{k}].polygon"
         if len(region.polygon) < 3:
             _err(f"{key}: {len(region.polygon)} points; allowed: at least 3")
+        gate_names = [gt.name for gt in g.radial_gates]
+        for name in region.cut_by:
+            if name not in gate_names:
+                _err(f"geometry.water[{k}].cut_by: {name!r} is not a radial gate; allowed: "
+                     f"{', '.join(gate_names) or 'none (the scene has no [[geometry.radial_gates]])'}")
         if geo.polygon_area(region.polygon) <= 0.0:
             _err(f"{key}: the polygon of {region.name!r} has zero area; allowed: a simple polygon")
         for p in region.polygon:
@@ -56,12 +63,13 @@ def _validate_geometry(scene: Scene) -> None:
                 _err(f"{key}: point {tuple(p)} of {region.name!r} is outside the domain "
                      f"{g.domain.lower}-{g.domain.upper}; allowed: inside geometry.domain")
         # no wall may pass through the inside of a water region (touching its edge is fine)
-        for wall in g.walls:
+        polygon = geo.water_polygon(g, region)
+        for wall in walls:
             pts, _ = geo.sample_path(wall, dx / 4)
             if len(pts) == 0:
                 continue
-            inside = geo.points_in_polygon(pts, region.polygon)
-            deep = inside & (geo.distance_to_polygon_edges(pts, region.polygon) > 0.5 * dx)
+            inside = geo.points_in_polygon(pts, polygon)
+            deep = inside & (geo.distance_to_polygon_edges(pts, polygon) > 0.5 * dx)
             if deep.any():
                 p = pts[np.argmax(deep)]
                 _err(f"{key}: water region {region.name!r} lies across wall {wall.name!r} at "
@@ -78,11 +86,40 @@ def _validate_geometry(scene: Scene) -> None:
              f"({MIN_PARTICLES_ACROSS_OPENING} particles across)")
 
 
+def _validate_structures(scene: Scene) -> None:
+    g = scene.geometry
+    (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
+    for k, b in enumerate(g.baffles):
+        key = f"geometry.baffles[{k}]"
+        if not x0 < b.x < x1:
+            _err(f"{key}.x: {b.x:g} m; allowed: inside the domain ({x0:g}, {x1:g}) m")
+        if not b.top > b.bottom:
+            _err(f"{key}.top: {b.top:g} m <= bottom {b.bottom:g} m; allowed: top > bottom")
+        holes = b.holes()
+        for lo, hi in holes:
+            if lo < b.bottom - 1e-9 or hi > b.top + 1e-9:
+                _err(f"{key}.hole_bottoms: a hole {lo:g}-{hi:g} m of layout {b.layout.value!r} leaves "
+                     f"the plate {b.bottom:g}-{b.top:g} m; allowed: holes inside the plate")
+        for (lo0, hi0), (lo1, hi1) in zip(holes, holes[1:]):
+            if lo1 < hi0 - 1e-9:
+                _err(f"{key}.hole_bottoms: holes {lo0:g}-{hi0:g} m and {lo1:g}-{hi1:g} m overlap; "
+                     f"allowed: separate holes of height {b.hole_height:g} m")
+    for k, gt in enumerate(g.radial_gates):
+        key = f"geometry.radial_gates[{k}]"
+        rise = gt.trunnion_height - gt.opening
+        if not abs(rise) < gt.radius:
+            _err(f"{key}.trunnion_height: {gt.trunnion_height:g} m puts the trunnion {rise:g} m above the "
+                 f"lip with radius {gt.radius:g} m; allowed: |trunnion_height - opening| < radius")
+        if not gt.lip[1] < gt.top < gt.trunnion[1] + gt.radius:
+            _err(f"{key}.top: {gt.top:g} m; allowed: between the lip ({gt.lip[1]:g} m) and the top "
+                 f"of the gate's circle ({gt.trunnion[1] + gt.radius:g} m)")
+
+
 def narrowest_opening(scene: Scene) -> tuple[float | None, str]:
     """The smallest distance between two different walls, and where it is. Where two walls touch
     or cross (a corner, a T-junction, a plate set into the bed: closer than dx/2) they form one
     boundary there, so points within 3 dx of each such contact are not an opening."""
-    walls = scene.geometry.walls
+    walls = geo.all_walls(scene.geometry)
     if len(walls) < 2:
         return None, ""
     dx = scene.numerics.dx
@@ -135,7 +172,7 @@ def _validate_effects(scene: Scene) -> None:
         _err(f"effects.{diff[0]}: needs [effects.continuity_density]; allowed: delta-SPH diffusion "
              "only with density from continuity (summation density is not evolved)")
     walls = [n for n in ("repulsive_wall", "dynamic_boundary") if getattr(e, n) is not None]
-    if scene.geometry.walls and len(walls) != 1:
+    if geo.all_walls(scene.geometry) and len(walls) != 1:
         _err(f"effects: wall treatment {walls or 'none'}; allowed: exactly one of "
              "[effects.repulsive_wall] or [effects.dynamic_boundary] when the scene has walls")
     rw = e.repulsive_wall
@@ -155,8 +192,10 @@ def _validate_numerics(scene: Scene) -> None:
 def _validate_outputs(scene: Scene) -> None:
     o, end = scene.outputs, scene.numerics.end_time
     for k, t in enumerate(o.times):
-        if not 0.0 <= t <= end + 1e-12:
-            _err(f"outputs.times[{k}]: {t:g} s; allowed: 0 <= t <= numerics.end_time = {end:g} s")
+        # times after end_time are allowed and not reached: a shortened run (--set
+        # numerics.end_time=...) keeps the scene's output times up to its end
+        if not 0.0 <= t:
+            _err(f"outputs.times[{k}]: {t:g} s; allowed: t >= 0 s")
     if list(o.times) != sorted(o.times):
         _err("outputs.times: not increasing; allowed: increasing times")
     (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper

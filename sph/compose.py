@@ -20,8 +20,9 @@ from typing import Callable
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .effects.base import (CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, H, INV_H, MAX_DEV, N_COMMON, RHO0,
-                           SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, WALL_RHO_MIN, Effect)
+from .effects.base import (CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, GONE, H, INV_H, MAX_DEV, N_COMMON,
+                           RHO0, SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, WALL, WALL_RHO_MIN,
+                           Effect)
 from .kernels import KERNELS
 
 # no 'nnan'/'ninf': the guards must still see NaN and Inf
@@ -144,7 +145,7 @@ def make_force_loop(kernel_w, kernel_fq, fluid_body, wall_body, particle_body, w
             else:
                 ax[i] = 0.0
                 ay[i] = 0.0
-                if with_walls:
+                if with_walls and kind[i] == WALL:
                     drho[i] = wall_sum(i, x, y, vx, vy, rho, p, m, kind, cell, cell_start, ncx, ncy, prm)[2]
                 else:
                     drho[i] = 0.0
@@ -180,9 +181,46 @@ def make_eos_loop(eos):
     return eos_loop
 
 
+def make_sink_loop(sink):
+    """Fluid particles for which the chained sink predicate holds become GONE, at rest."""
+    @njit(parallel=True)
+    def sink_loop(x, y, vx, vy, kind, prm):
+        for i in prange(x.size):
+            if kind[i] == FLUID and sink(i, x, y, prm, 0):
+                kind[i] = GONE
+                vx[i] = 0.0
+                vy[i] = 0.0
+    return sink_loop
+
+
+def chain_sinks(fns_offsets) -> Callable:
+    body = _no_sink
+    for fn, off in fns_offsets:
+        body = _link_sink(body, fn, off)
+    return body
+
+
+@njit(cache=True)
+def _no_sink(i, x, y, prm, off):
+    return False
+
+
+def _link_sink(prev: Callable, fn: Callable, off: int) -> Callable:
+    @njit(inline="always")
+    def linked(i, x, y, prm, _off):
+        return prev(i, x, y, prm, 0) or fn(i, x, y, prm, off)
+    return linked
+
+
 @njit(parallel=True)
-def compute_cells(x, y, cell, gx0, gy0, inv_cs, ncx, ncy):
+def compute_cells(x, y, kind, cell, gx0, gy0, inv_cs, ncx, ncy):
+    """Cell id of each particle; removed (GONE) particles go to the sink cell ncx * ncy past the
+    grid, which no neighbour loop visits (the counting sort puts them last)."""
+    sink = ncx * ncy
     for i in prange(x.size):
+        if kind[i] == GONE:
+            cell[i] = sink
+            continue
         cx = int((x[i] - gx0) * inv_cs) if np.isfinite(x[i]) else 0
         cy = int((y[i] - gy0) * inv_cs) if np.isfinite(y[i]) else 0
         cx = min(max(cx, 0), ncx - 1)
@@ -365,14 +403,15 @@ def time_step(prm, v2max, a2max):
     return min(dt, prm[DT_VISC])
 
 
-def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, symplectic: bool):
+def make_advance(force_loop, summation_loop, eos_loop, sink_loop, with_summation: bool, symplectic: bool,
+                 with_sink: bool):
     @njit
     def evaluate(x, y, vx, vy, rho, p, m, kind, pid, ax, ay, drho, cell, vx0, vy0, rho0_,
                  bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0,
                  cell_start, fill, order, grid_f, ncx, ncy, prm):
         """Neighbours (cell ids, counting sort, reorder every array by cell), [summation
         density], equation of state, forces and density rates. Returns the swapped arrays."""
-        compute_cells(x, y, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
+        compute_cells(x, y, kind, cell, grid_f[0], grid_f[1], grid_f[2], ncx, ncy)
         counting_sort(cell, cell_start, fill, order)
         gather(order, x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
                bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0)
@@ -421,6 +460,9 @@ def make_advance(force_loop, summation_loop, eos_loop, with_summation: bool, sym
             else:
                 # 2. positions, velocities, densities to the next step (Verlet)
                 verlet_update(dt, total % verlet_steps == 0, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kind, prm)
+            if with_sink:
+                # 2b. fluid that crossed an outlet leaves every loop from here on
+                sink_loop(x, y, vx, vy, kind, prm)
             # 3. neighbours, [summation density], equation of state, forces at the new state
             (x, y, vx, vy, rho, m, kind, pid, cell, vx0, vy0, rho0_,
              bx, by, bvx, bvy, brho, bm, bkind, bpid, bcell, bvx0, bvy0, brho0) = evaluate(
@@ -472,6 +514,7 @@ class Compiled:
     force_loop: Callable
     summation_loop: Callable
     eos_loop: Callable
+    sink_loop: Callable
     evaluate: Callable
     advance: Callable
     with_summation: bool
@@ -491,7 +534,7 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_s
         return _CACHE[key]
     kern = KERNELS[kernel_name]
     offsets, off = {}, N_COMMON
-    fluid_pairs, wall_pairs, particles = [], [], []
+    fluid_pairs, wall_pairs, particles, sinks = [], [], [], []
     for e in effects:
         offsets[e.name] = off
         if e.fluid_pair is not None:
@@ -500,14 +543,18 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], eos: Callable, with_s
             wall_pairs.append((e.wall_pair, off))
         if e.fluid_particle is not None:
             particles.append((e.fluid_particle, off))
+        if e.fluid_sink is not None:
+            sinks.append((e.fluid_sink, off))
         off += len(e.param_names)
     force = make_force_loop(kern.w, kern.fq, chain_pairs(fluid_pairs), chain_pairs(wall_pairs),
                             chain_particles(particles), with_walls=bool(wall_pairs))
     summ = make_summation_loop(kern.w, kern.fq)
     eos_loop = make_eos_loop(eos)
-    evaluate, adv = make_advance(force, summ, eos_loop, with_summation, symplectic=integrator == "symplectic")
+    sink_loop = make_sink_loop(chain_sinks(sinks))
+    evaluate, adv = make_advance(force, summ, eos_loop, sink_loop, with_summation,
+                                 symplectic=integrator == "symplectic", with_sink=bool(sinks))
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=off, force_loop=force,
-                    summation_loop=summ, eos_loop=eos_loop, evaluate=evaluate, advance=adv,
+                    summation_loop=summ, eos_loop=eos_loop, sink_loop=sink_loop, evaluate=evaluate, advance=adv,
                     with_summation=with_summation)
     _CACHE[key] = comp
     return comp

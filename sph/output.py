@@ -38,7 +38,7 @@ from .solver import Simulation, SimulationUnstable
 def output_times(scene: Scene) -> list[float]:
     o, end = scene.outputs, scene.numerics.end_time
     if o.times:
-        return sorted(set(o.times) | {0.0})
+        return sorted({t for t in o.times if t <= end + 1e-12} | {0.0, end})
     if o.interval > 0:
         n = int(math.floor(end / o.interval + 1e-9))
         return [round(k * o.interval, 12) for k in range(n + 1)] + ([end] if n * o.interval < end - 1e-9 else [])

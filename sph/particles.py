@@ -46,14 +46,14 @@ def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
     pts = []
     if eff.dynamic_boundary is not None:
         spacing, massive = dx, True
-        for wall in scene.geometry.walls:
+        for wall in geo.all_walls(scene.geometry):
             for off in geo.wall_layer_offsets(wall.side, eff.dynamic_boundary.layers, dx):
                 p, _ = geo.sample_path(wall, dx, off)
                 pts.append(p)
     elif eff.repulsive_wall is not None:
         rw = eff.repulsive_wall
         spacing, massive = (rw.spacing or dx), rw.layers > 1
-        for wall in scene.geometry.walls:
+        for wall in geo.all_walls(scene.geometry):
             # a massless line on the wall itself (the force); with layers > 1, layers - 1 more
             # lines with mass behind it, at (k + 1/2) spacing like a lattice continued into the
             # solid, so that the fluid's kernel sums have their support (massive ones tagged below)
@@ -76,7 +76,7 @@ def wall_masses(scene: Scene, walls: np.ndarray, spacing: float, massive: bool) 
         return np.zeros(len(walls))
     m = np.full(len(walls), rho0 * spacing * spacing)
     if scene.effects.repulsive_wall is not None:
-        for wall in scene.geometry.walls:
+        for wall in geo.all_walls(scene.geometry):
             # on the path: within spacing/4 of a fine sampling of it (support layers are >= s/2 off)
             line, _ = geo.sample_path(wall, spacing / 16, 0.0)
             d, _ = cKDTree(line).query(walls)
@@ -88,7 +88,7 @@ def fluid_points(scene: Scene, walls: np.ndarray, wall_spacing: float, massive: 
     dx = scene.numerics.dx
     pts, vel, surf = [], [], []
     for region in scene.geometry.water:
-        p = geo.lattice_in_polygon(region.polygon, dx)
+        p = geo.lattice_in_polygon(geo.water_polygon(scene.geometry, region), dx)
         pts.append(p)
         vel.append(np.tile(region.velocity, (len(p), 1)))
         surf.append(np.full(len(p), max(q[1] for q in region.polygon)))

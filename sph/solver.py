@@ -71,7 +71,7 @@ def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray
     solid = np.zeros((nx, ny), dtype=np.uint8)
     eff = scene.effects
     layers = eff.dynamic_boundary.layers if eff.dynamic_boundary is not None else 0
-    for wall in scene.geometry.walls:
+    for wall in geo.all_walls(scene.geometry):
         if wall.side is Side.both:
             half = layers * dx / 2 - cs
             if half <= 0:
@@ -148,6 +148,9 @@ class Simulation:
         self.res = np.zeros((C.NCHUNK, 6))
         self.dt_floor = 1e-4 * self.num.dt
         self._warm = False
+        self.outflow_volume = 0.0   # m^2 (per unit width): fluid removed by outlets, m / rho0
+        self.inflow_volume = 0.0    # m^2: fluid added by inflow effects
+        self.event_hooks = [e.on_event for e in self.effects if e.on_event is not None]
 
     # ------------------------------------------------------------------------------------------
     def parameters(self) -> np.ndarray:
@@ -190,14 +193,16 @@ class Simulation:
         self.ax, self.ay, self.drho = np.zeros(n), np.zeros(n), np.zeros(n)
         self.cell = np.zeros(n, np.int64)
         self.vx0, self.vy0, self.rho0 = self.vx.copy(), self.vy.copy(), self.rho.copy()
+        self.next_pid = int(self.pid.max()) + 1 if n else 0
         self.buf = [np.empty_like(a) for a in (self.x, self.y, self.vx, self.vy, self.rho, self.m,
                                                 self.kind, self.pid, self.cell, self.vx0, self.vy0,
                                                 self.rho0)]
         gx0, gy0, cs, ncx, ncy = grid_for(self.scene, pa, self.num.support)
         self.grid_f = np.array([gx0, gy0, 1.0 / cs])
         self.ncx, self.ncy = ncx, ncy
-        self.cell_start = np.zeros(ncx * ncy + 1, np.int64)
-        self.fill = np.zeros(ncx * ncy, np.int64)
+        # one cell past the grid: the sink of removed particles (compose.compute_cells)
+        self.cell_start = np.zeros(ncx * ncy + 2, np.int64)
+        self.fill = np.zeros(ncx * ncy + 1, np.int64)
         self.order = np.zeros(n, np.int64)
         self.dom = guard_box(self.scene)
         self.solid, self.solid_f = solid_raster(self.scene, self.num)
@@ -233,6 +238,78 @@ class Simulation:
         self._swap_arrays(out)
         self.t = float(self.info[0])
         return int(self.info[1]), int(self.info[2])
+
+    PER_PARTICLE = ("x", "y", "vx", "vy", "rho", "m", "kind", "pid", "cell", "vx0", "vy0", "rho0",
+                    "p", "ax", "ay", "drho")
+
+    def _resize_scratch(self):
+        n = self.x.size
+        self.buf = [np.empty(n, a.dtype) for a in self._primary()]
+        self.order = np.zeros(n, np.int64)
+
+    def drop_removed(self) -> float:
+        """Drop the particles outlets removed (GONE; the last evaluation sorted them into the sink
+        cell at the arrays' end), adding their volume to ``outflow_volume``. Returns it [m^2]."""
+        n_keep = int(self.cell_start[self.ncx * self.ncy])
+        if n_keep >= self.x.size:
+            return 0.0
+        gone = self.kind[n_keep:] == P.GONE
+        assert gone.all(), "removed particles must be sorted last"
+        vol = float(self.m[n_keep:].sum()) / self.scene.fluid.rho0
+        for name in self.PER_PARTICLE:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:n_keep]))
+        self._resize_scratch()
+        self.outflow_volume += vol
+        return vol
+
+    def add_fluid(self, xy: np.ndarray, vel: np.ndarray, rho: float | None = None) -> None:
+        """Append fluid particles (positions, velocities) of the fluid's particle mass; their
+        volume is counted in ``inflow_volume``. They join the cell order at the next evaluation."""
+        k = len(xy)
+        if k == 0:
+            return
+        rho_new = self.scene.fluid.rho0 if rho is None else rho
+        m_new = float(self.m[self.kind == P.FLUID][0]) if (self.kind == P.FLUID).any() else \
+            rho_new * self.num.dx**2
+        new = {"x": xy[:, 0], "y": xy[:, 1], "vx": vel[:, 0], "vy": vel[:, 1], "rho": np.full(k, rho_new),
+               "m": np.full(k, m_new), "kind": np.full(k, P.FLUID, self.kind.dtype),
+               "pid": self.next_pid + np.arange(k, dtype=self.pid.dtype), "cell": np.zeros(k, self.cell.dtype),
+               "vx0": vel[:, 0], "vy0": vel[:, 1], "rho0": np.full(k, rho_new), "p": np.zeros(k),
+               "ax": np.zeros(k), "ay": np.zeros(k), "drho": np.zeros(k)}
+        for name in self.PER_PARTICLE:
+            setattr(self, name, np.concatenate([getattr(self, name), new[name].astype(getattr(self, name).dtype)]))
+        self.next_pid += k
+        self._resize_scratch()
+        self.inflow_volume += k * m_new / self.scene.fluid.rho0
+
+    # ------------------------------------------------------------------------------------------
+    def save_checkpoint(self, path) -> None:
+        """The whole dynamic state, so that :meth:`load_checkpoint` continues bit for bit."""
+        import os
+        from pathlib import Path
+        path = Path(path)
+        arrays = {name: getattr(self, name) for name in self.PER_PARTICLE}
+        stats = np.array([self.stats.steps, self.stats.wall_seconds, self.stats.compile_seconds,
+                          self.stats.t, self.stats.dt_min, self.stats.dt_max,
+                          self.stats.max_density_deviation, self.stats.particle_steps])
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, t=np.array(self.t), info=self.info, stats=stats,
+                 volumes=np.array([self.outflow_volume, self.inflow_volume, self.next_pid]), **arrays)
+        os.replace(tmp, path)
+
+    def load_checkpoint(self, path) -> None:
+        with np.load(path) as d:
+            for name in self.PER_PARTICLE:
+                setattr(self, name, d[name].copy())
+            self.t = float(d["t"])
+            self.info[:] = d["info"]
+            st = d["stats"]
+            self.outflow_volume, self.inflow_volume = float(d["volumes"][0]), float(d["volumes"][1])
+            self.next_pid = int(d["volumes"][2])
+        self.stats = RunStats(steps=int(st[0]), wall_seconds=float(st[1]), compile_seconds=float(st[2]),
+                              t=float(st[3]), dt_min=float(st[4]), dt_max=float(st[5]),
+                              max_density_deviation=float(st[6]), particle_steps=float(st[7]))
+        self._resize_scratch()
 
     def warm_up(self):
         """Compile everything on a copy-free zero-length advance (excluded from timings)."""
@@ -299,6 +376,9 @@ class Simulation:
             self.stats.max_density_deviation = max(self.stats.max_density_deviation, float(self.info[8]))
             if code != C.OK:
                 raise SimulationUnstable(self.diagnose(code))
+            self.drop_removed()
+            for hook in self.event_hooks:
+                hook(self)
             for ob in observers:
                 ob(self)
             if progress is not None:
@@ -319,4 +399,11 @@ class Simulation:
         return [e.name for e in self.effects]
 
     def mass(self) -> float:
+        """Fluid mass in the domain [kg per metre of width]."""
         return float(self.m[self.kind == P.FLUID].sum())
+
+    def mass_balance(self) -> dict:
+        """Volumes [m^2]: in the domain now, removed by outlets, added by inflows; SPH mass is
+        exact, so initial + inflow - outflow - now is zero to round-off."""
+        now = self.mass() / self.scene.fluid.rho0
+        return {"volume": now, "outflow": self.outflow_volume, "inflow": self.inflow_volume}

@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 from .base import Effect
+from .damping import calm_reach
 from .density import continuity_density, summation_density
 from .diffusion import fourtakas_diffusion, molteni_colagrossi_diffusion
 from .gravity import gravity
+from .outlet import outlet
 from .pressure import tait_eos
 from .viscosity import laminar_viscosity, monaghan_viscosity
 from .walls import dynamic_boundary, repulsive_wall
@@ -20,6 +22,8 @@ FACTORIES = {
     "gravity": gravity,
     "repulsive_wall": repulsive_wall,
     "dynamic_boundary": dynamic_boundary,
+    "outlet": outlet,
+    "calm_reach": calm_reach,
 }
 
 
@@ -46,4 +50,7 @@ def _default_params(name):
     from scenes import model
     hint = typing.get_type_hints(model.Effects)[name]
     cls = [a for a in typing.get_args(hint) if a is not type(None)][0]
-    return cls()
+    try:
+        return cls()
+    except TypeError:  # parameters without defaults (a zone's extent): the factory does not read them
+        return None

@@ -19,6 +19,14 @@ with x_ij = x_i - x_j [m], r2_ij = |x_ij|^2 [m^2], w_ij = W(r_ij, h) [1/m^2] and
 f_ij = W'(r_ij)/r_ij [1/m^4], so grad_i W_ij = f_ij * (x_ij, y_ij). Particle functions::
 
     g(i, x, y, vx, vy, rho, p, m, kind, prm, off) -> (ax_i, ay_i, drho_i)
+
+Two more hooks serve open boundaries:
+
+- ``fluid_sink``: an ``@njit`` predicate ``s(i, x, y, prm, off) -> bool`` evaluated after each
+  position update; a fluid particle for which it holds becomes ``GONE`` (it leaves every loop and
+  is dropped from the arrays at the next event, its mass counted as outflow);
+- ``on_event``: a plain Python callable ``e(sim)`` run at every event (sampling and output
+  times), e.g. to add particles; it is not part of the compiled loop.
 """
 from __future__ import annotations
 
@@ -27,6 +35,7 @@ from typing import Any, Callable, Optional
 
 FLUID = 0
 WALL = 1
+GONE = 2    # a fluid particle removed by an outlet: sorted into a sink cell no loop visits
 
 # fixed slots of the parameter vector (SI units); effects' own parameters follow from N_COMMON
 H, INV_H, W_NORM, F_NORM, SUPPORT2, C0, RHO0, B, GAMMA, GX, GY, ETA2, NU, DT_FIXED, CFL, MAX_DEV, DT_VISC, VERLET_STEPS, EXPANSION_GUARD, WALL_RHO_MIN = range(20)
@@ -46,7 +55,10 @@ class Effect:
     fluid_pair: Optional[Callable] = None
     wall_pair: Optional[Callable] = None
     fluid_particle: Optional[Callable] = None
+    fluid_sink: Optional[Callable] = None
+    on_event: Optional[Callable] = None
     param_values: Callable[[Any, Any], tuple[float, ...]] = lambda scene, num: ()
 
     def compiled_functions(self) -> tuple[Callable, ...]:
-        return tuple(f for f in (self.fluid_pair, self.wall_pair, self.fluid_particle) if f is not None)
+        return tuple(f for f in (self.fluid_pair, self.wall_pair, self.fluid_particle, self.fluid_sink)
+                     if f is not None)
