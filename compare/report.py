@@ -94,6 +94,12 @@ def build(sph_run, foam_run, out: Path, times=None, say=print) -> dict:
         mm = dam_break.report(series, scene, out / "figures")
         figs["martin_moyce"] = ["figures/martin_moyce.png"]
 
+    sl = None
+    if scene.geometry.radial_gates and (a.path / "sections.csv").exists() and (b.path / "sections.csv").exists():
+        from . import sluice
+        sl = sluice.compare_runs(a.path, b.path, out / "figures")
+        figs["sluice"] = [f"figures/{p.name}" for p in sl.pop("figure_paths")]
+
     _write_series(out / "series.csv", grid, sa, sb)
     _write_profiles(out / "profiles.csv", xs, pa, pb, times)
     _write_table(out / "discrepancies.csv", rows)
@@ -109,6 +115,7 @@ def build(sph_run, foam_run, out: Path, times=None, say=print) -> dict:
         "free_surface": fs,
         "discrepancies": rows,
         "martin_moyce": mm,
+        "sluice": sl,
         "figures": figs,
         "report_seconds": None,
     }
@@ -338,6 +345,10 @@ def _tables(s: dict) -> list[tuple[str, list[str], list[list[str]]]]:
                               _fmt(d.get("height_max_abs_deviation_tau_le_3"), 3)])
         t.append(("Martin & Moyce (1952): relative deviations", ["solver", "front at T", "height max |dev| (tau <= 3)"],
                   mrows))
+    sl = s.get("sluice")
+    if sl:
+        from .sluice import report_tables
+        t.extend(report_tables(sl))
     return t
 
 
@@ -366,6 +377,9 @@ def _markdown(s: dict) -> str:
     lines += ["## Time series", ""] + [f"![series]({f})" for f in s["figures"]["series"]] + [""]
     if s["figures"].get("martin_moyce"):
         lines += [f"![Martin & Moyce]({f})" for f in s["figures"]["martin_moyce"]] + [""]
+    if s["figures"].get("sluice"):
+        lines += ["## Sluice gate: section histories (sections.csv of both runs)", ""]
+        lines += [f"![sluice]({f})" for f in s["figures"]["sluice"]] + [""]
     for title, header, rows in tables[4:]:
         lines += [f"## {title}", "", _md_table(header, rows), ""]
     lines += ["Data: series.csv, profiles.csv, discrepancies.csv, summary.json.", ""]
@@ -395,6 +409,9 @@ def _html(s: dict, out: Path) -> str:
     parts += ["<h2>Free surface</h2>", table(tables[3][1], tables[3][2])] + [img(f) for f in s["figures"]["free_surface"]]
     parts += ["<h2>Time series</h2>"] + [img(f) for f in s["figures"]["series"]]
     parts += [img(f) for f in s["figures"].get("martin_moyce", [])]
+    if s["figures"].get("sluice"):
+        parts += ["<h2>Sluice gate: section histories (sections.csv of both runs)</h2>"]
+        parts += [img(f) for f in s["figures"]["sluice"]]
     for title, header, rows in tables[4:]:
         parts += [f"<h2>{html.escape(title)}</h2>", table(header, rows)]
     parts += ["<p>Data: series.csv, profiles.csv, discrepancies.csv, summary.json (beside this page).</p>"]

@@ -23,6 +23,9 @@ from scenes import scene_hash
 # own dx, foam_cases.default_cell and an interval of end_time / 100
 DEFAULTS = {
     "dam_break": {"dx": 0.004, "cell": 0.005, "interval": 0.01, "times": (0.2, 0.4, 0.8)},
+    # the sluice at its scene defaults (dx = cell = 0.25 m, its own output times): the paper's
+    # field times for the overlays
+    "sluice_gate": {"times": (0.5, 4.0, 7.5, 12.5, 20.0)},
 }
 
 

@@ -93,7 +93,7 @@ class Sampler:
     def __init__(self, scene: Scene, ds: float):
         self.scene = scene
         self.ds = ds
-        self.sections, self.probes, self.fronts = [], [], []
+        self.sections, self.probes, self.fronts, self.volumes = [], [], [], []
         (_, y0), (_, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
         self.lines = []
         for s in scene.outputs.sections:
@@ -116,11 +116,15 @@ class Sampler:
                 self.probes.append((t, p.name, p.point[0], p.point[1], row[0], row[1], row[2], row[3]))
         for f in self.scene.outputs.fronts:
             self.fronts.append((t, f.name, front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
+        bal = sim.mass_balance()
+        self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
 
     def write(self, folder: Path) -> None:
         _csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
         _csv(folder / "probes.csv", ["t", "probe", "x", "y", "phi", "u", "v", "p"], self.probes)
         _csv(folder / "fronts.csv", ["t", "front", "x"], self.fronts)
+        # water volume per unit width [m^2]: in the domain, removed by outlets, added by inflows
+        _csv(folder / "volumes.csv", ["t", "volume", "outflow", "inflow"], self.volumes)
 
 
 def _csv(path: Path, header: list[str], rows: list[tuple]) -> None:
@@ -161,22 +165,98 @@ def effects_record(sim: Simulation) -> list[dict]:
     return out
 
 
-def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None = None) -> dict:
-    """Run the scene and write the output folder; return meta.json's content."""
+def checkpoint_times(scene: Scene) -> list[float]:
+    dt, end = scene.numerics.checkpoint_interval, scene.numerics.end_time
+    if dt <= 0:
+        return []
+    n = int(math.floor(end / dt + 1e-9))
+    return [round(k * dt, 12) for k in range(1, n + 1) if k * dt < end - 1e-9]
+
+
+class Checkpointer:
+    """At each checkpoint time, the solver state (``checkpoint.npz``) and the observers' records
+    (``resume.pkl``) in the run's work folder, both written through a rename."""
+
+    def __init__(self, folder: Path, times: list[float], fields: "FieldWriter", sampler: "Sampler",
+                 extra: dict):
+        self.folder, self.times, self.fields, self.sampler, self.extra = folder, times, fields, sampler, extra
+
+    def __call__(self, sim: Simulation) -> None:
+        if not any(abs(sim.t - t) < 1e-9 for t in self.times):
+            return
+        import pickle
+        sim.save_checkpoint(self.folder / "checkpoint.npz")
+        rec = {"t": sim.t, "entries": self.fields.entries, "extra": self.extra,
+               "sampler": {k: getattr(self.sampler, k) for k in ("sections", "probes", "fronts", "volumes")}}
+        tmp = self.folder / ".resume.pkl.tmp"
+        tmp.write_bytes(pickle.dumps(rec))
+        tmp.replace(self.folder / "resume.pkl")
+
+    def restore(self, sim: Simulation) -> None:
+        import pickle
+        rec = pickle.loads((self.folder / "resume.pkl").read_bytes())
+        sim.load_checkpoint(self.folder / "checkpoint.npz")
+        if abs(sim.t - rec["t"]) > 1e-12:
+            raise RuntimeError(f"checkpoint.npz (t = {sim.t}) and resume.pkl (t = {rec['t']}) disagree")
+        self.fields.entries = list(rec["entries"])
+        for k, v in rec["sampler"].items():
+            setattr(self.sampler, k, list(v))
+        self.extra.update(rec["extra"])
+
+
+def work_folder(out: Path) -> Path:
+    """Where a checkpointed run writes until it completes (then renamed to ``out``)."""
+    return out.with_name(f".{out.name}.partial")
+
+
+def resumable(out: Path, scene: Scene) -> bool:
+    """A killed run of this very scene left a checkpoint to continue from."""
+    import json
+    work = work_folder(Path(out))
+    try:
+        stamp = json.loads((work / "scene_hash.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return stamp.get("scene_hash") == scene_hash(scene) and (work / "resume.pkl").exists()
+
+
+def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None = None,
+            resume: bool = False) -> dict:
+    """Run the scene and write the output folder; return meta.json's content.
+
+    Without checkpoints (``numerics.checkpoint_interval = 0``) the run writes into a temporary
+    folder that replaces ``out`` when complete. With checkpoints it writes into ``.OUT.partial``
+    beside ``out``, saves a restart state every interval, and renames the folder to ``out`` when
+    complete; ``resume = True`` continues a killed run from its last checkpoint (the scene must
+    be the same: its hash is checked) and ends with the same result as an uninterrupted run,
+    bit for bit (the same events, the same deterministic loops)."""
     out = Path(out)
     t_start = time.perf_counter()
     sim = sim or Simulation(scene)
     times = output_times(scene)
     samples = sample_times(scene)
+    checkpoints = checkpoint_times(scene)
     status, diagnosis = "ok", None
-    with atomic_folder(out) as tmp:
+    if checkpoints:
+        folder_cm = _work_folder(out, scene, resume)
+    else:
+        folder_cm = atomic_folder(out)
+    with folder_cm as tmp:
         fields = FieldWriter(tmp, times)
         sampler = Sampler(scene, ds=scene.numerics.dx / 2)
         sim.warm_up()  # compile before the bar starts: its ETA is the solver's
+        extra = {"mass_initial": sim.mass(), "resumed_at": []}
+        observers = [fields, sampler]
+        if checkpoints:
+            ckpt = Checkpointer(tmp, checkpoints, fields, sampler, extra)
+            if resume and (tmp / "resume.pkl").exists():
+                ckpt.restore(sim)
+                extra["resumed_at"] = list(extra["resumed_at"]) + [sim.t]
+            observers.append(ckpt)
         progress = Progress(scene.numerics.end_time, quiet)
-        m0 = sim.mass()
         try:
-            sim.run(events=sorted(set(times) | set(samples)), observers=[fields, sampler], progress=progress)
+            sim.run(events=sorted(set(times) | set(samples) | set(checkpoints)), observers=observers,
+                    progress=progress)
         except SimulationUnstable as err:
             status, diagnosis = "unstable", err.diagnosis
             write_vtu(tmp / "last_good.vtu", sim.last_good)
@@ -185,7 +265,10 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             progress.close()
         write_pvd(tmp / "particles.pvd", fields.entries)
         sampler.write(tmp)
+        for name in ("checkpoint.npz", "resume.pkl", "scene_hash.json"):
+            (tmp / name).unlink(missing_ok=True)
         st = sim.stats
+        bal = sim.mass_balance()
         meta = {
             "solver": "sph",
             "status": status,
@@ -204,16 +287,43 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             "dt_min": st.dt_min if st.steps else None,
             "dt_max": st.dt_max,
             "max_density_deviation": st.max_density_deviation,
-            "mass_initial": m0,
+            "mass_initial": extra["mass_initial"],
             "mass_final": sim.mass(),
+            "volume_balance": {"outflow": bal["outflow"], "inflow": bal["inflow"],
+                               "in_domain": bal["volume"]},
+            "resumed_at": extra["resumed_at"],
             "compile_seconds": st.compile_seconds,
             "solver_seconds": st.wall_seconds,
             "wall_seconds": time.perf_counter() - t_start,
             "particle_steps_per_second": st.throughput(),
             "outputs": {"fields": [f for _, f in fields.entries], "times": [t for t, _ in fields.entries],
-                        "series": ["sections.csv", "probes.csv", "fronts.csv"]},
+                        "series": ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv"]},
         }
         write_json(tmp / "meta.json", meta)
     if status != "ok":
         raise SimulationUnstable(diagnosis)
     return meta
+
+
+import contextlib  # noqa: E402
+
+
+@contextlib.contextmanager
+def _work_folder(out: Path, scene: Scene, resume: bool):
+    """The persistent work folder of a checkpointed run: kept when the run is killed or fails
+    (to resume), renamed to ``out`` when it completes."""
+    import os
+    import shutil
+    work = work_folder(out)
+    if work.exists() and not (resume and resumable(out, scene)):
+        shutil.rmtree(work)
+    work.mkdir(parents=True, exist_ok=True)
+    write_json(work / "scene_hash.json", {"scene_hash": scene_hash(scene)})
+    yield work
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        out.rename(old)
+        work.rename(out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        work.rename(out)

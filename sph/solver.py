@@ -57,7 +57,8 @@ class RunStats:
 
 def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray]:
     """A raster of the walls' solid side, cell dx/4: a fluid particle in a marked cell has crossed
-    (or reached within 0.1 dx of) a wall line. Thin plates of repulsive walls are not rastered."""
+    a wall's surface (by up to 0.4 dx, the raster's resolution). Thin plates of repulsive walls are
+    not rastered."""
     dx = num.dx
     cs = dx / 4
     (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
@@ -71,15 +72,20 @@ def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray
     solid = np.zeros((nx, ny), dtype=np.uint8)
     eff = scene.effects
     layers = eff.dynamic_boundary.layers if eff.dynamic_boundary is not None else 0
+    # a marked cell reaches up to sqrt(2) cs from its sample point: sampling starts 1.5 cs inside
+    # the solid so that no cell reaches across the wall's surface into the fluid
+    margin = 1.5 * cs
     for wall in geo.all_walls(scene.geometry):
         if wall.side is Side.both:
-            half = layers * dx / 2 - cs
+            # a thin plate of `layers` layers (centres at (k - (layers-1)/2) dx): its surfaces lie
+            # half a spacing outside the outer layers, at +-layers dx / 2
+            half = layers * dx / 2 - margin
             if half <= 0:
                 continue
             offsets = np.arange(-half, half + 1e-12, cs / 2)
         else:
             depth = max(layers * dx, num.support)
-            offsets = np.arange(cs, depth + 1e-12, cs / 2)
+            offsets = np.arange(margin, depth + 1e-12, cs / 2)
             if wall.side is Side.left:
                 offsets = -offsets
         for off in offsets:

@@ -67,6 +67,18 @@ def _dam_break_report(scene, run: Path) -> dict | None:
     return res
 
 
+def _sluice_report(scene, run: Path, args) -> None:
+    """A scene with a radial gate gets its hydraulics checks and figures (compare.sluice)."""
+    if not scene.geometry.radial_gates or not (run / "sections.csv").exists():
+        return
+    from compare import sluice
+    names = {s.name for s in scene.outputs.sections}
+    if not {"x20", "x40", "x61", "x65"} <= names:
+        _say(args, "sluice report skipped: it needs the sections x20, x40, x61 and x65 of sluice_gate.toml")
+        return
+    sluice.run_report(run, say=lambda m: _say(args, m))
+
+
 def cmd_run(args) -> int:
     scene = _load(args)
     out = Path(args.out) if args.out else _default_out(scene, args.solver)
@@ -75,12 +87,24 @@ def cmd_run(args) -> int:
         meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
         _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
                    f"{meta.get('wall_seconds', 0):.1f} s wall -> {out}")
+        _sluice_report(scene, out, args)
         return 0
-    from sph.output import run_sph
-    meta = run_sph(scene, out, quiet=args.quiet)
+    from scenes import SceneError
+    from sph.output import resumable, run_sph, work_folder
+    if args.resume:
+        if scene.numerics.checkpoint_interval <= 0:
+            raise SceneError("--resume: numerics.checkpoint_interval is 0 for this scene, so no run of it "
+                             "leaves a checkpoint; allowed: --resume with checkpoint_interval > 0 "
+                             "(e.g. --set numerics.checkpoint_interval=1.0)")
+        if resumable(out, scene):
+            _say(args, f"resuming from the checkpoint in {work_folder(out)}")
+        else:
+            _say(args, f"--resume: no checkpoint of this scene in {work_folder(out)}; starting at t = 0")
+    meta = run_sph(scene, out, quiet=args.quiet, resume=args.resume)
     _say(args, f"SPH {scene.name} ({scene.preset or '-'}): {meta['particles']['total']} particles, "
                f"{meta['steps']} steps, {meta['solver_seconds']:.1f} s solver + {meta['compile_seconds']:.1f} s "
                f"compile, {meta['particle_steps_per_second'] / 1e6:.2f} M particle-steps/s -> {out}")
+    _sluice_report(scene, out, args)
     rep = _dam_break_report(scene, out)
     if rep:
         d = rep["SPH"]
@@ -152,6 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--cell", type=float, default=None, help="VOF cell size [m] (default from the scene's dx)")
     p.add_argument("--np", type=int, default=1, help="VOF MPI processes (default 1: serial)")
+    p.add_argument("--resume", action="store_true",
+                   help="SPH: continue a killed run from its last checkpoint (numerics.checkpoint_interval)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="validate a scene and print its derived numerics",

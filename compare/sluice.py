@@ -1,0 +1,390 @@
+"""The sluice gate's hydraulics from a run's section series, by one definition for both solvers.
+
+Both solvers write ``sections.csv`` (t, section, x, depth, mean_u, max_u, q) every
+``outputs.sample_interval`` with the definitions of :mod:`compare.quantities` (SPH: kernel
+interpolation of the fluid fraction and velocity; VOF: alpha.water and U along the same lines).
+From them, with the scene's sections (names ``x<position>``, see ``sluice_gate.toml``):
+
+- head on the sill           H(t) = depth at x = 40 m (the reservoir; bed = sill = 26 m)
+- vena contracta (jet)       y1 = depth, V1 = section-mean velocity at x = 65 m
+- unit discharge             q = q at x = 61 m (the gate)
+- discharge coefficient      Cd = q / (a sqrt(2 g H))                 (a = gate opening)
+- Froude number              Fr1 = V1 / sqrt(g y1)
+- Belanger sequent depth     y2 = y1 / 2 (sqrt(1 + 8 Fr1^2) - 1)
+- measured sequent depth     the largest window-mean depth downstream of the jet, on the apron
+                             level (x = 105 or 125 m, depth over the sill level 26 m)
+
+all as means over the quasi-steady window (default 3-8 s); and the accumulated volumes
+Q(t) = int_0^t q dt (trapezoid) through the baffle (x = 20 m) and the gate (x = 61 m), whose
+ratio is the paper's replenishment efficiency lambda = Q_baffle / Q_gate (Eq. 7).
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+# the paper's numbers (DIGEST.md section 3): (section, t [s], quantity, value)
+PAPER_POINTS = [
+    ("x61", 0.05, "mean_u", 0.9),
+    ("x61", 5.0, "mean_u", 14.88),
+    ("x65", 1.0, "mean_u", 7.39),
+    ("x65", 1.0, "max_u", 7.67),
+    ("x105", 7.0, "mean_u", 7.07),
+    ("x105", 19.0, "mean_u", 1.4),
+]
+# Table 3: hole layout -> (inflow, gate outflow, lambda %)
+PAPER_TABLE3 = {
+    "bottom": (6148.7, 24136, 25.48), "middle": (5719.5, 29331, 19.50),
+    "surface": (4679.9, 27347, 17.11), "bottom+middle": (5767.6, 27696, 20.82),
+    "bottom+surface": (5272.9, 21850, 24.13), "middle+surface": (5640.5, 27369, 23.40),
+    "all": (5235.8, 27459, 19.07),
+}
+# textbook range for this gate (../shared/data/sluice_radial_gate_case_H13_a3_R16.csv, and the issue)
+CD_RANGE = (0.56, 0.68)
+V1_RANGE = (14.1, 14.9)
+
+
+def read_sections(run: Path) -> dict[str, dict[str, np.ndarray]]:
+    """{section name: {t, depth, mean_u, max_u, q}} from a run's sections.csv."""
+    rows: dict[str, dict[str, list]] = {}
+    with open(Path(run) / "sections.csv") as fh:
+        for r in csv.DictReader(fh):
+            d = rows.setdefault(r["section"], {k: [] for k in ("t", "depth", "mean_u", "max_u", "q")})
+            for k in d:
+                d[k].append(float(r[k]))
+    return {name: {k: np.asarray(v) for k, v in d.items()} for name, d in rows.items()}
+
+
+def window_mean(sec: dict, key: str, t0: float, t1: float) -> float:
+    sel = (sec["t"] >= t0 - 1e-9) & (sec["t"] <= t1 + 1e-9)
+    return float(np.mean(sec[key][sel])) if sel.any() else math.nan
+
+
+def value_at(sec: dict, key: str, t: float) -> float:
+    return float(np.interp(t, sec["t"], sec[key])) if len(sec["t"]) else math.nan
+
+
+def accumulated(sec: dict) -> np.ndarray:
+    """Q(t) = int_0^t q dt [m^2] (trapezoid over the samples; q(0) = 0: the flow starts at rest)."""
+    t = np.concatenate([[0.0], sec["t"]])
+    q = np.concatenate([[0.0], sec["q"]])
+    return np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])[1:]
+
+
+def belanger(y1: float, fr1: float) -> float:
+    """Sequent depth of a hydraulic jump on a horizontal bed (Belanger 1828) [m]."""
+    return 0.5 * y1 * (math.sqrt(1.0 + 8.0 * fr1 * fr1) - 1.0)
+
+
+def jet_summary(sections: dict, scene, window=(3.0, 8.0)) -> dict:
+    """The quasi-steady jet's hydraulics (module docstring), with the checks' verdicts."""
+    g = abs(scene.fluid.g[1])
+    gate = scene.geometry.radial_gates[0]
+    a = gate.opening
+    t0, t1 = window
+    H = window_mean(sections["x40"], "depth", t0, t1)
+    y1 = window_mean(sections["x65"], "depth", t0, t1)
+    V1 = window_mean(sections["x65"], "mean_u", t0, t1)
+    q = window_mean(sections["x61"], "q", t0, t1)
+    q65 = window_mean(sections["x65"], "q", t0, t1)
+    Cd = q / (a * math.sqrt(2 * g * H))
+    Fr1 = V1 / math.sqrt(g * y1)
+    y2 = belanger(y1, Fr1)
+    out = {"window_s": list(window), "H_m": H, "y1_m": y1, "Cc": y1 / a, "V1_ms": V1, "q_m2s": q,
+           "q_x65_m2s": q65, "Cd": Cd, "Fr1": Fr1, "y2_belanger_m": y2,
+           "V1_ideal_ms": math.sqrt(2 * g * (H - y1)),
+           "Cd_in_range": CD_RANGE[0] <= Cd <= CD_RANGE[1],
+           "V1_in_range": V1_RANGE[0] <= V1 <= V1_RANGE[1]}
+    return out
+
+
+def sequent_depth(sections: dict, scene, window=(12.0, 20.0)) -> dict:
+    """The measured depth downstream of the jump (the largest window-mean depth over the sill
+    level at x = 105 and 125 m) against Belanger's y2 from the same window's jet at x = 65 m."""
+    g = abs(scene.fluid.g[1])
+    t0, t1 = window
+    y1 = window_mean(sections["x65"], "depth", t0, t1)
+    V1 = window_mean(sections["x65"], "mean_u", t0, t1)
+    Fr1 = V1 / math.sqrt(g * y1) if y1 > 0 else math.nan
+    y2_pred = belanger(y1, Fr1) if y1 > 0 else math.nan
+    cands = {name: window_mean(sections[name], "depth", t0, t1) for name in ("x105", "x125") if name in sections}
+    where = max(cands, key=cands.get)
+    y2 = cands[where]
+    return {"window_s": list(window), "y1_m": y1, "V1_ms": V1, "Fr1": Fr1, "y2_belanger_m": y2_pred,
+            "y2_measured_m": y2, "measured_at": where, "deviation": y2 / y2_pred - 1.0,
+            "within_10_percent": abs(y2 / y2_pred - 1.0) <= 0.10}
+
+
+def replenishment(sections: dict) -> dict:
+    """Accumulated volumes through the baffle and the gate, and lambda = Q_baffle / Q_gate."""
+    qb = accumulated(sections["x20"])
+    qg = accumulated(sections["x61"])
+    return {"t_end_s": float(sections["x20"]["t"][-1]), "inflow_m2": float(qb[-1]),
+            "gate_outflow_m2": float(qg[-1]),
+            "lambda_percent": 100.0 * float(qb[-1]) / float(qg[-1]) if qg[-1] > 0 else math.nan}
+
+
+def paper_points(sections: dict) -> list[dict]:
+    out = []
+    for name, t, key, ref in PAPER_POINTS:
+        if name in sections and sections[name]["t"][-1] >= t - 1e-9:
+            v = value_at(sections[name], key, t)
+            out.append({"section": name, "t_s": t, "quantity": key, "paper": ref, "ours": v,
+                        "difference": v - ref})
+    return out
+
+
+def initial_bottom_pressure(run: Path, scene) -> dict:
+    """The reservoir's bottom pressure at t = 0 from the probe ``reservoir_bottom``, carried
+    hydrostatically to the bed (rho g (y_probe - y_bed)), against rho g 13 m and the paper."""
+    with open(Path(run) / "probes.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["probe"] == "reservoir_bottom"]
+    first = rows[0]
+    g = abs(scene.fluid.g[1])
+    rho = scene.fluid.rho0
+    y_bed = 26.0
+    p_bed = float(first["p"]) + rho * g * (float(first["y"]) - y_bed)
+    exact = rho * g * 13.0
+    return {"t_s": float(first["t"]), "probe_p_Pa": float(first["p"]), "bed_p_Pa": p_bed,
+            "exact_Pa": exact, "paper_Pa": 127.4e3, "deviation": p_bed / exact - 1.0}
+
+
+# ----------------------------------------------------------------------------------------------
+# figures (matplotlib, off screen)
+# ----------------------------------------------------------------------------------------------
+PAPER_FIELD_TIMES = (0.0, 0.5, 4.0, 7.5, 12.5, 20.0)
+VECTOR_TIMES = (7.5, 8.5)
+
+
+def _fluid_points(run, t: float):
+    """(x, y, u, v, p) of the fluid at output time t: SPH fluid particles, or VOF cells with
+    alpha.water >= 1/2 (the same fluid/air split the section quantities use)."""
+    fr = run.frame(t)
+    if run.source == "SPH":
+        fl = fr.kind == 0
+        return fr.x[fl], fr.y[fl], fr.vx[fl], fr.vy[fl], fr.p[fl]
+    wet = fr.alpha >= 0.5
+    return fr.C[wet, 0], fr.C[wet, 1], fr.U[wet, 0], fr.U[wet, 1], fr.p[wet]
+
+
+def _walls(ax, scene):
+    from scenes import geometry as geo
+    for wall in geo.all_walls(scene.geometry):
+        pts = geo.path_polyline(wall, 0.2)
+        ax.plot(pts[:, 0], pts[:, 1], color="0.25", lw=1.2)
+
+
+def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
+    """Speed and gauge pressure of the fluid at the paper's times (Figs. 5-6), one PNG each."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out.mkdir(parents=True, exist_ok=True)
+    times = [t for t in times if min(abs(t - s) for s in run.times) < 1e-6]
+    scene = run.scene
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    files = []
+    for qty, label, cmap, lim in (("speed", "speed [m/s]", "viridis", (0, 16)),
+                                  ("pressure", "gauge pressure [kPa]", "coolwarm", (-20, 160))):
+        fig, axes = plt.subplots(len(times), 1, figsize=(12, 1.45 * len(times) + 0.6), sharex=True,
+                                 squeeze=False)
+        for ax, t in zip(axes[:, 0], times):
+            x, y, u, v, p = _fluid_points(run, t)
+            val = np.hypot(u, v) if qty == "speed" else p / 1e3
+            sc = ax.scatter(x, y, c=val, s=1.2, marker="s", cmap=cmap, vmin=lim[0], vmax=lim[1],
+                            linewidths=0, rasterized=True)
+            _walls(ax, scene)
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(y0, y1)
+            ax.set_aspect("equal")
+            ax.text(0.005, 0.9, f"t = {t:g} s", transform=ax.transAxes, fontsize=8, va="top")
+            ax.set_ylabel("y [m]", fontsize=7)
+            ax.tick_params(labelsize=7)
+        axes[-1, 0].set_xlabel("x [m]")
+        fig.colorbar(sc, ax=axes[:, 0], label=label, shrink=0.6, pad=0.01)
+        fig.suptitle(f"{run.source}: {label.split(' [')[0]}", fontsize=10)
+        path = out / f"{run.source.lower()}_{qty}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+def vector_figure(run, out: Path, times=VECTOR_TIMES, region=(55.0, 135.0)) -> Path | None:
+    """Velocity vectors in the gate-basin region at 7.5 and 8.5 s (the paper's Figs. 7-8)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    times = [t for t in times if min(abs(t - s) for s in run.times) < 1e-6]
+    if not times:
+        return None
+    fig, axes = plt.subplots(len(times), 1, figsize=(12, 2.4 * len(times)), squeeze=False)
+    for ax, t in zip(axes[:, 0], times):
+        x, y, u, v, _ = _fluid_points(run, t)
+        sel = (x >= region[0]) & (x <= region[1])
+        # one vector per 1 m x 1 m bin (the mean of its fluid), so both solvers read alike
+        bx = np.floor(x[sel]).astype(int)
+        by = np.floor(y[sel]).astype(int)
+        keys = bx * 1000 + by
+        uniq, inv = np.unique(keys, return_inverse=True)
+        cnt = np.bincount(inv)
+        mx = np.bincount(inv, x[sel]) / cnt
+        my = np.bincount(inv, y[sel]) / cnt
+        mu = np.bincount(inv, u[sel]) / cnt
+        mv = np.bincount(inv, v[sel]) / cnt
+        q = ax.quiver(mx, my, mu, mv, np.hypot(mu, mv), cmap="viridis", scale=400, width=0.0015, clim=(0, 16))
+        _walls(ax, run.scene)
+        ax.set_xlim(*region)
+        ax.set_ylim(run.scene.geometry.domain.lower[1], 40)
+        ax.set_aspect("equal")
+        ax.set_title(f"{run.source}: velocity at t = {t:g} s (1 m bins)", fontsize=9)
+    fig.colorbar(q, ax=axes[:, 0], label="speed [m/s]", shrink=0.7)
+    path = out / f"{run.source.lower()}_vectors.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def history_figures(series: dict[str, dict], out: Path) -> list[Path]:
+    """Section-mean velocity histories at x = 61/65 m and at 85/105 m, each solver, with the
+    paper's values as markers. ``series``: {solver label: read_sections(...)}."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    styles = {"SPH": "-", "VOF": "--"}
+    for pair in (("x61", "x65"), ("x85", "x105")):
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for label, sec in series.items():
+            for name, color in zip(pair, ("C0", "C3")):
+                if name in sec:
+                    ax.plot(sec[name]["t"], sec[name]["mean_u"], styles.get(label, ":"), color=color,
+                            lw=1.2, label=f"{label} {name[1:]} m")
+        for name, t, key, val in PAPER_POINTS:
+            if name in pair and key == "mean_u":
+                ax.plot(t, val, "ko", ms=5, mfc="none")
+        ax.plot([], [], "ko", mfc="none", label="paper")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("section-mean velocity [m/s]")
+        ax.set_title(f"sections x = {pair[0][1:]} and {pair[1][1:]} m")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        path = out / f"history_{pair[0]}_{pair[1]}.png"
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+# ----------------------------------------------------------------------------------------------
+# one run's hydraulics report
+# ----------------------------------------------------------------------------------------------
+def analyse(run_path: Path) -> dict:
+    """Every check of the sluice issue that one run answers (module docstring)."""
+    from .results import open_run
+    run = open_run(Path(run_path))
+    scene = run.scene
+    sec = read_sections(run.path)
+    res = {"solver": run.source, "run": str(run.path), "jet": jet_summary(sec, scene),
+           "paper_points": paper_points(sec), "replenishment": replenishment(sec),
+           "layout": scene.geometry.baffles[0].layout.value if scene.geometry.baffles else None}
+    if sec["x65"]["t"][-1] >= 20.0 - 1e-6:
+        res["sequent_depth"] = sequent_depth(sec, scene)
+    if (run.path / "probes.csv").exists():
+        try:
+            res["bottom_pressure_t0"] = initial_bottom_pressure(run.path, scene)
+        except (KeyError, IndexError):
+            pass
+    lay = res["layout"]
+    if lay in PAPER_TABLE3:
+        res["replenishment"]["paper_lambda_percent"] = PAPER_TABLE3[lay][2]
+    return res
+
+
+def run_report(run_path: Path, say=print) -> dict:
+    """Write ``hydraulics.json`` and ``figures/`` (fields, vectors, section histories) into a
+    finished run folder, each through a temporary name; return the analysis."""
+    import shutil
+    import tempfile
+
+    from scenes.provenance import write_json
+
+    from .results import open_run
+    run_path = Path(run_path)
+    res = analyse(run_path)
+    run = open_run(run_path)
+    tmp = Path(tempfile.mkdtemp(prefix=".figures.tmp-", dir=run_path))
+    try:
+        field_figures(run, tmp)
+        vector_figure(run, tmp)
+        history_figures({run.source: read_sections(run_path)}, tmp)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    final = run_path / "figures"
+    if final.exists():
+        shutil.rmtree(final)
+    tmp.rename(final)
+    res["figures"] = sorted(str(p.relative_to(run_path)) for p in final.glob("*.png"))
+    write_json(run_path / "hydraulics.json", res)
+    j = res["jet"]
+    say(f"jet (t = {j['window_s'][0]:g}-{j['window_s'][1]:g} s): H = {j['H_m']:.2f} m, y1 = {j['y1_m']:.2f} m "
+        f"(Cc {j['Cc']:.3f}), V1 = {j['V1_ms']:.2f} m/s, q = {j['q_m2s']:.2f} m^2/s, Cd = {j['Cd']:.3f}, "
+        f"Fr1 = {j['Fr1']:.2f}, Belanger y2 = {j['y2_belanger_m']:.2f} m")
+    r = res["replenishment"]
+    say(f"replenishment to t = {r['t_end_s']:g} s: baffle {r['inflow_m2']:.0f} m^2, gate {r['gate_outflow_m2']:.0f} m^2, "
+        f"lambda = {r['lambda_percent']:.1f} %")
+    return res
+
+
+# ----------------------------------------------------------------------------------------------
+# SPH against VOF
+# ----------------------------------------------------------------------------------------------
+def compare_runs(sph_path: Path, foam_path: Path, figures: Path, window=(3.0, 8.0)) -> dict:
+    """Both runs' hydraulics side by side, the x = 65 m section-mean velocity check (SPH and VOF
+    within 10 % in the quasi-steady window), and the histories of both in one figure each."""
+    a, b = analyse(sph_path), analyse(foam_path)
+    sa, sb = read_sections(sph_path), read_sections(foam_path)
+    ua = window_mean(sa["x65"], "mean_u", *window)
+    ub = window_mean(sb["x65"], "mean_u", *window)
+    # the same check on the common time grid, sample by sample
+    t = sa["x65"]["t"][(sa["x65"]["t"] >= window[0]) & (sa["x65"]["t"] <= window[1])]
+    rel = np.abs(np.interp(t, sa["x65"]["t"], sa["x65"]["mean_u"]) / np.interp(t, sb["x65"]["t"], sb["x65"]["mean_u"]) - 1)
+    paths = history_figures({"SPH": sa, "VOF": sb}, Path(figures))
+    return {"SPH": a, "VOF": b, "x65_window_s": list(window), "x65_mean_u_SPH": ua, "x65_mean_u_VOF": ub,
+            "x65_relative_difference": ua / ub - 1.0, "x65_max_sample_difference": float(rel.max()) if len(rel) else math.nan,
+            "x65_within_10_percent": abs(ua / ub - 1.0) <= 0.10, "figure_paths": paths}
+
+
+def report_tables(sl: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+    """Tables of the comparison report's sluice section."""
+    f = lambda v, d=4: "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else (
+        f"{v:.{d}g}" if isinstance(v, float) else str(v))
+    rows = []
+    keys = [("H_m", "head on the sill H [m]"), ("y1_m", "jet depth y1 at x = 65 m [m]"), ("Cc", "Cc = y1 / a"),
+            ("V1_ms", "jet velocity V1 [m/s]"), ("q_m2s", "unit discharge q at x = 61 m [m^2/s]"),
+            ("Cd", "Cd = q / (a sqrt(2 g H))"), ("Fr1", "Fr1"), ("y2_belanger_m", "Belanger y2 [m]")]
+    for k, label in keys:
+        rows.append([label, f(sl["SPH"]["jet"][k]), f(sl["VOF"]["jet"][k])])
+    rows.append(["Cd in 0.56-0.68", str(sl["SPH"]["jet"]["Cd_in_range"]), str(sl["VOF"]["jet"]["Cd_in_range"])])
+    rows.append(["V1 in 14.1-14.9 m/s", str(sl["SPH"]["jet"]["V1_in_range"]), str(sl["VOF"]["jet"]["V1_in_range"])])
+    out = [(f"Sluice gate: quasi-steady jet, t = {sl['x65_window_s'][0]:g}-{sl['x65_window_s'][1]:g} s", ["", "SPH", "VOF"], rows)]
+    out.append(("Sluice gate: section-mean velocity at x = 65 m, SPH vs VOF",
+                ["SPH [m/s]", "VOF [m/s]", "SPH/VOF - 1", "largest sample difference", "within 10 %"],
+                [[f(sl["x65_mean_u_SPH"]), f(sl["x65_mean_u_VOF"]), f"{sl['x65_relative_difference']:+.1%}",
+                  f"{sl['x65_max_sample_difference']:.1%}", str(sl["x65_within_10_percent"])]]))
+    pp = []
+    for ra, rb in zip(sl["SPH"]["paper_points"], sl["VOF"]["paper_points"]):
+        pp.append([ra["section"], f(ra["t_s"]), ra["quantity"], f(ra["paper"]), f(ra["ours"]), f(rb["ours"])])
+    out.append(("Sluice gate: the paper's section values", ["section", "t [s]", "quantity", "paper", "SPH", "VOF"], pp))
+    rep = [[k, f(sl[k]["replenishment"]["inflow_m2"]), f(sl[k]["replenishment"]["gate_outflow_m2"]),
+            f(sl[k]["replenishment"]["lambda_percent"]), f(sl[k]["replenishment"].get("paper_lambda_percent"))]
+           for k in ("SPH", "VOF")]
+    out.append(("Sluice gate: replenishment (Eq. 7)", ["solver", "through the baffle [m^2]", "through the gate [m^2]",
+                                                        "lambda [%]", "paper lambda [%]"], rep))
+    return out

@@ -1,0 +1,69 @@
+"""The paper's Table 3: replenishment efficiency lambda = Q_baffle / Q_gate (Eq. 7) for the seven
+baffle-hole layouts, each a 20 s SPH run of `sluice_gate`, beside the paper's values.
+
+    .venv/bin/python docs/examples/sluice_table3.py [--dx 0.5] [--runs runs/sluice_table3]
+
+dx defaults to the paper's 0.5 m (seven runs of ~4k particles; a few minutes each on 2 cores);
+finished runs are reused. Writes table3.csv, table3.md and table3.png under --runs.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+from compare import sluice
+from scenes import load_scene
+from sph.output import run_sph
+
+LAYOUTS = ["bottom", "middle", "surface", "bottom+middle", "bottom+surface", "middle+surface", "all"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dx", type=float, default=0.5)
+    ap.add_argument("--end", type=float, default=20.0)
+    ap.add_argument("--runs", default="runs/sluice_table3")
+    args = ap.parse_args()
+    root = Path(args.runs)
+    rows = []
+    for layout in LAYOUTS:
+        out = root / f"dx{args.dx:g}_{layout.replace('+', '_')}"
+        scene = load_scene("sluice_gate", overrides=[f"geometry.baffles.0.layout={layout}",
+                                                     f"numerics.dx={args.dx}", f"numerics.end_time={args.end}"])
+        if not (out / "meta.json").exists():
+            print(f"running {layout} -> {out}", flush=True)
+            meta = run_sph(scene, out, quiet=True)
+            print(f"  {meta['steps']} steps, {meta['wall_seconds']:.0f} s", flush=True)
+        rep = sluice.replenishment(sluice.read_sections(out))
+        paper = sluice.PAPER_TABLE3[layout]
+        rows.append({"layout": layout, "inflow_m2": rep["inflow_m2"], "gate_outflow_m2": rep["gate_outflow_m2"],
+                     "lambda_percent": rep["lambda_percent"], "paper_inflow": paper[0],
+                     "paper_gate_outflow": paper[1], "paper_lambda_percent": paper[2]})
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / "table3.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = [f"| holes | through baffle [m^2] | through gate [m^2] | lambda [%] | paper lambda [%] |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {r['layout']} | {r['inflow_m2']:.1f} | {r['gate_outflow_m2']:.1f} | {r['lambda_percent']:.2f} | "
+              f"{r['paper_lambda_percent']:.2f} |" for r in rows]
+    (root / "table3.md").write_text(f"SPH, dx = {args.dx:g} m, t = 0-{args.end:g} s\n\n" + "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    k = range(len(rows))
+    ax.bar([i - 0.2 for i in k], [r["lambda_percent"] for r in rows], 0.4, label=f"sphvof SPH (dx = {args.dx:g} m)")
+    ax.bar([i + 0.2 for i in k], [r["paper_lambda_percent"] for r in rows], 0.4, label="paper (Table 3)")
+    ax.set_xticks(list(k), [r["layout"] for r in rows], rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("lambda [%]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(root / "table3.png", dpi=110)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,84 @@
+"""The open-boundary effects against exact answers: an outlet removes exactly the particles that
+crossed it and keeps mass bookkeeping exact; the calm reach relaxes speed above its limit as
+v(t) = v_max + (v0 - v_max) exp(-t / tau)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from scenes import scene_from_dict
+from sph.effects.base import FLUID
+from sph.effects.damping import calm_reach_damping
+from sph.solver import Simulation
+
+
+def moving_block(effects: dict, u: float, openings=(), n=10, dx=0.01, end=0.05, half=0.2) -> dict:
+    """An n x n block at rest density moving at (u, 0) with no gravity and no walls: no pressure
+    gradient and no velocity divergence, so every particle moves at exactly u."""
+    return {
+        "name": "block",
+        "geometry": {"domain": {"lower": [-half, -half], "upper": [half, half]}, "walls": [],
+                     "water": [{"name": "b", "polygon": [[0, 0], [n * dx, 0], [n * dx, n * dx], [0, n * dx]],
+                                "velocity": [u, 0.0]}],
+                     "openings": list(openings)},
+        "effects": {"tait_eos": {}, "continuity_density": {}} | effects,
+        "numerics": {"dx": dx, "end_time": end, "c0": 20.0},
+        "fluid": {"g": [0.0, 0.0]},
+    }
+
+
+OUTLET = {"name": "out", "kind": "outlet", "start": [0.2, -0.2], "end": [0.2, 0.2]}
+
+
+def test_outlet_removes_exactly_the_crossed_particles_and_counts_their_volume():
+    u, t_end = 2.0, 0.06
+    sim = Simulation(scene_from_dict(moving_block({"outlet": {}}, u, [OUTLET], end=t_end)))
+    x0 = sim.x.copy()
+    m0 = sim.mass()
+    sim.run(events=np.arange(0.01, t_end + 1e-9, 0.01))
+    crossed = np.sum(x0 + u * t_end > 0.2)
+    assert 0 < crossed < x0.size, "the test must remove some particles and keep some"
+    assert np.sum(sim.kind == FLUID) == x0.size - crossed
+    # bookkeeping is exact: mass in the domain + outflow = initial mass (round-off only)
+    assert abs(sim.mass() + sim.outflow_volume * 1000.0 - m0) < 1e-9 * m0
+    assert np.all(sim.x <= 0.2)
+    # the particles that stayed moved exactly at u (the removal disturbed nothing)
+    assert np.allclose(np.sort(sim.x), np.sort(x0[x0 + u * t_end <= 0.2] + u * t_end), atol=1e-9)
+
+
+def test_without_an_outlet_effect_leaving_particles_stop_the_run():
+    from sph.solver import SimulationUnstable
+    sim = Simulation(scene_from_dict(moving_block({}, 2.0, [], end=0.2)))
+    with pytest.raises(SimulationUnstable, match="left the domain"):
+        sim.run(events=[0.2])
+
+
+def test_calm_reach_acceleration_formula():
+    # prm: x_start, x_end, v_max, 1/tau, 1/ramp at offset 0
+    prm = np.array([0.0, 10.0, 1.0, 1.0 / 0.2, 1.0 / 4.0])
+    x = np.array([6.0, 2.0, -1.0, 6.0])
+    y = np.zeros(4)
+    vx = np.array([3.0, 3.0, 3.0, 0.6])
+    vy = np.array([4.0, 4.0, 4.0, 0.0])
+    z = np.zeros(4)
+    ax, ay, _ = calm_reach_damping(0, x, y, vx, vy, z, z, z, z, prm, 0)
+    k = 1.0 / 0.2 * (1 - 1.0 / 5.0)          # beyond the ramp: s = 1, |v| = 5
+    assert ax == pytest.approx(-k * 3.0) and ay == pytest.approx(-k * 4.0)
+    ax, ay, _ = calm_reach_damping(1, x, y, vx, vy, z, z, z, z, prm, 0)
+    assert ax == pytest.approx(-0.5 * k * 3.0)   # half-way up the 4 m ramp
+    assert calm_reach_damping(2, x, y, vx, vy, z, z, z, z, prm, 0) == (0.0, 0.0, 0.0)  # outside
+    assert calm_reach_damping(3, x, y, vx, vy, z, z, z, z, prm, 0) == (0.0, 0.0, 0.0)  # slow enough
+
+
+def test_calm_reach_relaxes_speed_exponentially():
+    v0, v_max, tau, t_end = 3.0, 1.0, 0.05, 0.1
+    calm = {"calm_reach": {"x_start": -0.5, "x_end": 0.5, "max_speed": v_max, "relaxation_time": tau,
+                           "ramp": 0.0}}
+    sim = Simulation(scene_from_dict(moving_block(calm, v0, end=t_end, n=6, half=0.5)))
+    sim.run(events=[t_end])
+    expected = v_max + (v0 - v_max) * math.exp(-t_end / tau)
+    # time integration error ~ (dt / tau)^2 with dt ~ 2e-4 s: far below the 0.1 % asserted
+    assert np.allclose(sim.vx, expected, rtol=1e-3)
+    assert np.allclose(sim.vy, 0.0, atol=1e-9)

@@ -1,0 +1,108 @@
+"""The sluice_gate scene: its geometry against hand calculations, its hole layouts, the checks'
+arithmetic, and a short real SPH run (hydrostatic start within 2 % of rho g 13 m, flow under the
+gate). The full 20 s checks (Cd, V1, Belanger, the paper's values) are under ``slow``."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from compare import sluice
+from scenes import SceneError, load_scene
+from scenes import geometry as geo
+
+LAYOUTS = ["bottom", "middle", "surface", "bottom+middle", "bottom+surface", "middle+surface", "all"]
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_scene("sluice_gate")
+
+
+def test_gate_geometry_from_its_parameters(scene):
+    gate = scene.geometry.radial_gates[0]
+    assert gate.lip == (61.0, 29.0)
+    tx, ty = gate.trunnion
+    assert ty == 36.0
+    assert math.hypot(tx - 61.0, ty - 29.0) == pytest.approx(16.0)   # the lip is on the circle
+    assert tx > 61.0                                                  # trunnion downstream
+    # lip angle arccos((h_t - a) / R) = arccos(7 / 16) = 64.06 deg (the data file's h_t = 10 m rows)
+    assert gate.lip_angle_deg == pytest.approx(64.06, abs=0.01)
+    wall = geo.gate_wall(gate)
+    pts = geo.path_polyline(wall, 0.05)
+    assert np.allclose(np.hypot(pts[:, 0] - tx, pts[:, 1] - ty), 16.0)
+    assert pts[:, 1].max() == pytest.approx(41.0)
+
+
+def test_reservoir_water_follows_the_skin_plate(scene):
+    """Area of the reservoir polygon cut by the gate = the rectangle less the circular piece of
+    the trunnion's disk inside it, computed here by quadrature of the circle's chord."""
+    gate = scene.geometry.radial_gates[0]
+    tx, ty = gate.trunnion
+    res = [w for w in scene.geometry.water if w.name == "reservoir"][0]
+    poly = geo.water_polygon(scene.geometry, res)
+    y = np.linspace(29.0, 39.0, 200001)
+    x_arc = tx - np.sqrt(16.0**2 - (y - ty) ** 2)            # the plate's upstream face
+    cut = np.trapezoid(61.0 - x_arc, y)                        # disk part inside the rectangle
+    assert geo.polygon_area(poly) == pytest.approx(41.0 * 13.0 - cut, rel=1e-5)
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_every_hole_layout_opens_its_holes(layout):
+    sc = load_scene("sluice_gate", overrides=[f"geometry.baffles.0.layout={layout}"])
+    b = sc.geometry.baffles[0]
+    plates = geo.baffle_walls(b)
+    covered = [(w.start[1], w.segments[0].to[1]) for w in plates]
+    bottoms = dict(zip(("bottom", "middle", "surface"), b.hole_bottoms))
+    for name, lo in bottoms.items():
+        mid = lo + 1.5
+        is_open = not any(a < mid < c for a, c in covered)
+        assert is_open == (name in b.layout.open_holes()), (layout, name)
+    # plate and holes together span the baffle, without overlap
+    total = sum(c - a for a, c in covered) + 3.0 * len(b.layout.open_holes())
+    assert total == pytest.approx(b.top - b.bottom)
+
+
+@pytest.mark.parametrize("override,needle", [
+    ("geometry.baffles.0.layout=top", "geometry.baffles[0].layout"),
+    ("geometry.radial_gates.0.trunnion_height=30", "trunnion_height"),
+    ("geometry.radial_gates.0.top=60", "geometry.radial_gates[0].top"),
+    ("geometry.water.1.cut_by=[\"sluice\"]", "cut_by"),
+])
+def test_bad_sluice_parameters_are_named(override, needle):
+    with pytest.raises(SceneError, match=needle.replace("[", r"\[").replace("]", r"\]")):
+        load_scene("sluice_gate", overrides=[override])
+
+
+def test_hydraulics_arithmetic():
+    # the data file's row "radial h_t=10 m Henderson": y1 1.946 m, Fr1 3.371 -> y2 8.353 m
+    assert sluice.belanger(1.946, 3.371) == pytest.approx(8.353, rel=5e-4)   # inputs rounded to 4 digits
+    sec = {"t": np.array([0.5, 1.0, 1.5, 2.0]), "q": np.array([1.0, 2.0, 3.0, 4.0])}
+    # q = 2 t exactly: Q = t^2, and the trapezoid is exact for a linear q
+    assert np.allclose(sluice.accumulated(sec), sec["t"] ** 2)
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    from sph.output import run_sph
+    sc = load_scene("sluice_gate", overrides=["numerics.dx=0.5", "numerics.end_time=1.5",
+                                               "numerics.checkpoint_interval=0"])
+    out = tmp_path_factory.mktemp("sluice") / "sph"
+    meta = run_sph(sc, out, quiet=True)
+    return sc, out, meta
+
+
+def test_short_sph_run_starts_hydrostatic_and_flows_under_the_gate(short_run):
+    sc, out, meta = short_run
+    assert meta["status"] == "ok"
+    p0 = sluice.initial_bottom_pressure(out, sc)
+    # the issue: within 2 % of 127.5 kPa (kernel interpolation at dx = 0.5 m, 1 dx above the bed)
+    assert abs(p0["deviation"]) < 0.02, p0
+    sec = sluice.read_sections(out)
+    # 1.5 s after opening, water runs under the gate and past x = 65 m at several m/s
+    assert sluice.value_at(sec["x61"], "q", 1.5) > 5.0
+    assert sluice.value_at(sec["x65"], "mean_u", 1.5) > 5.0
+    # no water reached the outlet yet, and SPH mass is exact
+    assert meta["volume_balance"]["outflow"] == 0.0
+    assert meta["mass_final"] == pytest.approx(meta["mass_initial"], rel=1e-12)
