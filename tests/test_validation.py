@@ -91,10 +91,13 @@ def test_paper_dam_break_front(dam_paper):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 2's criteria, not met by the paper preset: its residual "
-                   "column drains far too slowly (about 57 % high at tau = 3). Not the viscosity "
-                   "(alpha = 0.1: still 40 %) nor the walls' kernel deficit (repulsive_wall.layers = 4 "
-                   "with mass: 47 %); suspect: summation density with the clamped EOS leaves a layer "
-                   "~2h deep under the free surface at p = 0. Strict, so meeting them turns this red")
+                   "column drains far too slowly (about 57 % high at tau = 3). Cause (docs/sph.md): the "
+                   "paper's wall, a line of massless particles 2.6 mm apart with the central force of "
+                   "Eq. 6 cut off at r0 = 1.9 mm, is corrugated: a particle pressed on it meets a "
+                   "tangential resistance up to 0.9 times its normal load (test below), so the first "
+                   "fluid layer locks (v_y ~ 0 at the wall) and the column hangs on it; alpha = 0.01 "
+                   "still gives 49 %. Meeting it needs another wall than Table 1's. Strict, so meeting "
+                   "the criteria turns this red")
 @pytest.mark.parametrize("which", ["dam_paper"])
 def test_dam_break_against_martin_moyce(which, request):
     """Surge front within 15 % of Martin & Moyce for T in [1, 3] (simulations run ahead of the
@@ -104,3 +107,46 @@ def test_dam_break_against_martin_moyce(which, request):
     assert meta["status"] == "ok"
     assert dev["front_max_abs_deviation_T_1_3"] < 0.15, dev["front_deviation"]
     assert dev["height_max_abs_deviation_tau_le_3"] < 0.05, dev["height_deviation"]
+
+
+def _wall_grip(spacing, r0, D, load, n1=4.0, n2=2.0):
+    """Largest tangential over normal force on a fluid particle resting on a straight line of
+    massless repulsive wall particles (Eq. 6, the compiled pair function), pressed on it with the
+    normal acceleration ``load`` [m/s^2]: at each offset along the line, the distance where the
+    normal force equals the load, and the tangential force there."""
+    from sph.effects.walls import liu_repulsion
+    prm = np.zeros(32)
+    off = 20
+    prm[off:off + 4] = D, r0, n1, n2
+    kind = np.array([0, 1], np.int32)
+    z = np.zeros(2)
+    wy = np.arange(-8, 9) * spacing
+
+    def force(d, s):
+        fx = fy = 0.0
+        for y in wy:
+            ax, ay, _ = liu_repulsion(0, 1, d, s - y, d * d + (s - y) ** 2, 0.0, 0.0, z, z, z, z, z, z,
+                                      z, kind, prm, off)
+            fx, fy = fx + ax, fy + ay
+        return fx, fy
+
+    grip = 0.0
+    for s in np.linspace(0.0, spacing, 27):
+        lo, hi = 0.05 * r0, r0  # the normal force falls monotonically with the distance here
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if force(mid, s)[0] > load else (lo, mid)
+        grip = max(grip, abs(force(lo, s)[1]) / load)
+    return grip
+
+
+def test_paper_wall_is_corrugated():
+    """The cause of the paper preset's shortfall, in isolation. With Table 1's wall spacing
+    (2.6 mm) wider than the cut-off r0 = dx/2 = 1.9 mm, the central forces of Eq. 6 from single wall
+    particles do not overlap into a smooth wall: a particle pressed on it (500 m/s^2: about the
+    1-2 kPa hydrostatic pressure on one particle of the column) sits in a groove between two wall
+    particles and needs a tangential force up to ~0.9 times the load to move along it, 50 times
+    gravity: a static-friction (no-slip) wall. Four times denser particles (D / 4, the same force
+    per length of wall) make it nearly smooth (< 0.1). Thresholds: half-way between the two."""
+    assert _wall_grip(0.0026, 0.0019, 14.3, 500.0) > 0.5
+    assert _wall_grip(0.00065, 0.0019, 14.3 / 4, 500.0) < 0.15
