@@ -304,6 +304,19 @@ class CalmReachParams:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ConstantHeadInflowParams:
+    """Water enters through the ``inlet`` opening named ``opening`` (a vertical side of the
+    domain box, from the bed up to at least ``level``) so that the level beside it stays at
+    ``level``: an alternative to a replenishment tank. SPH closes the opening with wall particles
+    and tops up, at every sampling time, each particle column of the zone within ``zone_width`` of
+    it whose surface has fallen a particle spacing below ``level``, with particles at rest; VOF
+    makes the opening a total-pressure inlet at the hydrostatic head of ``level``."""
+    opening: str
+    level: float = spec("m")
+    zone_width: float = spec("m", 0.0, None, lo_open=True, default=2.0)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Effects:
     """The physics to simulate. A field left as ``None`` (a table absent from TOML) is neither
     compiled nor evaluated."""
@@ -319,6 +332,7 @@ class Effects:
     dynamic_boundary: Optional[DynamicBoundaryParams] = None
     outlet: Optional[OutletParams] = None
     calm_reach: Optional[CalmReachParams] = None
+    constant_head_inflow: Optional[ConstantHeadInflowParams] = None
 
     def enabled(self) -> tuple[str, ...]:
         """Names of the effects the scene asks for, in declaration order."""

@@ -175,6 +175,25 @@ def _validate_effects(scene: Scene) -> None:
     if geo.all_walls(scene.geometry) and len(walls) != 1:
         _err(f"effects: wall treatment {walls or 'none'}; allowed: exactly one of "
              "[effects.repulsive_wall] or [effects.dynamic_boundary] when the scene has walls")
+    ch = e.constant_head_inflow
+    if ch is not None:
+        from .model import OpeningKind
+        ops = {op.name: op for op in scene.geometry.openings}
+        inlets = [n for n, op in ops.items() if op.kind is OpeningKind.inlet]
+        op = ops.get(ch.opening)
+        if op is None or op.kind is not OpeningKind.inlet:
+            allowed = ", ".join(inlets) or "none (add a [[geometry.openings]] with kind = 'inlet')"
+            _err(f"effects.constant_head_inflow.opening: {ch.opening!r} is not an inlet opening; "
+                 f"allowed: {allowed}")
+        (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
+        vertical = abs(op.start[0] - op.end[0]) < 1e-9 and (abs(op.start[0] - x0) < 1e-9 or abs(op.start[0] - x1) < 1e-9)
+        if not vertical:
+            _err(f"geometry.openings {ch.opening!r}: {op.start}-{op.end}; allowed for constant_head_inflow: "
+                 "a vertical segment on the domain's left or right side")
+        lo, hi = sorted((op.start[1], op.end[1]))
+        if not lo < ch.level <= hi + 1e-9:
+            _err(f"effects.constant_head_inflow.level: {ch.level:g} m; allowed: above the opening's bottom "
+                 f"{lo:g} m and at most its top {hi:g} m")
     rw = e.repulsive_wall
     if rw is not None and rw.n1 <= rw.n2:
         _err(f"effects.repulsive_wall.n1: {rw.n1:g} with n2 = {rw.n2:g}; allowed: n1 > n2 "

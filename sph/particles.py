@@ -39,6 +39,12 @@ class Particles:
         return int(np.count_nonzero(self.kind == WALL))
 
 
+def sph_walls(scene: Scene):
+    """The scene's walls, and for SPH the closures of constant-head inlets (sph.effects.inflow)."""
+    from .effects.inflow import inlet_closures
+    return geo.all_walls(scene.geometry) + inlet_closures(scene)
+
+
 def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
     """Wall particle positions, their spacing, and whether they carry mass (dynamic boundary)."""
     dx = scene.numerics.dx
@@ -46,14 +52,14 @@ def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
     pts = []
     if eff.dynamic_boundary is not None:
         spacing, massive = dx, True
-        for wall in geo.all_walls(scene.geometry):
+        for wall in sph_walls(scene):
             for off in geo.wall_layer_offsets(wall.side, eff.dynamic_boundary.layers, dx):
                 p, _ = geo.sample_path(wall, dx, off)
                 pts.append(p)
     elif eff.repulsive_wall is not None:
         rw = eff.repulsive_wall
         spacing, massive = (rw.spacing or dx), rw.layers > 1
-        for wall in geo.all_walls(scene.geometry):
+        for wall in sph_walls(scene):
             # a massless line on the wall itself (the force); with layers > 1, layers - 1 more
             # lines with mass behind it, at (k + 1/2) spacing like a lattice continued into the
             # solid, so that the fluid's kernel sums have their support (massive ones tagged below)
@@ -76,7 +82,7 @@ def wall_masses(scene: Scene, walls: np.ndarray, spacing: float, massive: bool) 
         return np.zeros(len(walls))
     m = np.full(len(walls), rho0 * spacing * spacing)
     if scene.effects.repulsive_wall is not None:
-        for wall in geo.all_walls(scene.geometry):
+        for wall in sph_walls(scene):
             # on the path: within spacing/4 of a fine sampling of it (support layers are >= s/2 off)
             line, _ = geo.sample_path(wall, spacing / 16, 0.0)
             d, _ = cKDTree(line).query(walls)

@@ -75,7 +75,8 @@ def solid_raster(scene: Scene, num: SphNumerics) -> tuple[np.ndarray, np.ndarray
     # a marked cell reaches up to sqrt(2) cs from its sample point: sampling starts 1.5 cs inside
     # the solid so that no cell reaches across the wall's surface into the fluid
     margin = 1.5 * cs
-    for wall in geo.all_walls(scene.geometry):
+    from .particles import sph_walls
+    for wall in sph_walls(scene):
         if wall.side is Side.both:
             # a thin plate of `layers` layers (centres at (k - (layers-1)/2) dx): its surfaces lie
             # half a spacing outside the outer layers, at +-layers dx / 2

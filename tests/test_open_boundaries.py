@@ -82,3 +82,53 @@ def test_calm_reach_relaxes_speed_exponentially():
     # time integration error ~ (dt / tau)^2 with dt ~ 2e-4 s: far below the 0.1 % asserted
     assert np.allclose(sim.vx, expected, rtol=1e-3)
     assert np.allclose(sim.vy, 0.0, atol=1e-9)
+
+
+def headed_box(level=0.6, dx=0.02, end=1.5) -> dict:
+    """A 1 m box full to 0.6 m that drains through an orifice (outlet, 0-0.1 m) in its right side,
+    with a constant-head inlet (level 0.6 m) on its left side."""
+    return {
+        "name": "headed_box",
+        "geometry": {"domain": {"lower": [0.0, 0.0], "upper": [1.0, 1.0]},
+                     "walls": [{"name": "top_left", "start": [0.0, 1.0], "segments": [{"to": [0.0, 0.6]}]},
+                               {"name": "bed", "start": [0.0, 0.0], "segments": [{"to": [1.0, 0.0]}]},
+                               {"name": "right", "start": [1.0, 0.1], "segments": [{"to": [1.0, 1.0]}]}],
+                     "water": [{"name": "w", "polygon": [[0, 0], [1, 0], [1, level], [0, level]]}],
+                     "openings": [{"name": "in", "kind": "inlet", "start": [0.0, 0.0], "end": [0.0, 0.6]},
+                                  {"name": "orifice", "kind": "outlet", "start": [1.0, 0.0], "end": [1.0, 0.1]},
+                                  {"name": "air", "kind": "atmosphere", "start": [0.0, 1.0], "end": [1.0, 1.0]}]},
+        "effects": {"tait_eos": {}, "continuity_density": {}, "fourtakas_diffusion": {},
+                    "monaghan_viscosity": {"alpha": 0.05, "beta": 0.0, "with_walls": False},
+                    "gravity": {}, "dynamic_boundary": {}, "outlet": {},
+                    "constant_head_inflow": {"opening": "in", "level": level, "zone_width": 0.1}},
+        "numerics": {"dx": dx, "end_time": end, "h_over_dx": 1.5, "reference_speed": 3.5},
+        "outputs": {"sample_interval": 0.02},
+    }
+
+
+def test_constant_head_inflow_holds_the_level_against_a_drain_and_counts_the_volume():
+    sim = Simulation(scene_from_dict(headed_box()))
+    m0 = sim.mass()
+    levels = []
+
+    def zone_level(s):
+        fl = (s.kind == FLUID) & (s.x < 0.1)
+        levels.append((s.t, float(s.y[fl].max()) + 0.01))   # surface: dx/2 above the top particle
+
+    sim.run(events=np.arange(0.02, 1.5 + 1e-9, 0.02), observers=[zone_level])
+    t, lv = np.array(levels).T
+    late = t >= 0.5
+    # the head beside the inlet stays within 2.5 dx of 0.6 m while the orifice drains the box
+    # (between two top-ups it falls by the drawdown of one sampling interval)
+    assert np.all(np.abs(lv[late] - 0.6) < 2.5 * 0.02), lv[late].min()
+    assert sim.outflow_volume > 0.05 and sim.inflow_volume > 0.05
+    # bookkeeping is exact: in the box = initial + inflow - outflow
+    assert abs(sim.mass() - m0 - 1000.0 * (sim.inflow_volume - sim.outflow_volume)) < 1e-9 * m0
+
+
+def test_constant_head_inflow_needs_an_inlet():
+    from scenes import SceneError
+    d = headed_box()
+    d["effects"]["constant_head_inflow"]["opening"] = "air"
+    with pytest.raises(SceneError, match="constant_head_inflow.opening"):
+        scene_from_dict(d)

@@ -6,6 +6,7 @@ from .damping import calm_reach
 from .density import continuity_density, summation_density
 from .diffusion import fourtakas_diffusion, molteni_colagrossi_diffusion
 from .gravity import gravity
+from .inflow import constant_head_inflow
 from .outlet import outlet
 from .pressure import tait_eos
 from .viscosity import laminar_viscosity, monaghan_viscosity
@@ -24,6 +25,7 @@ FACTORIES = {
     "dynamic_boundary": dynamic_boundary,
     "outlet": outlet,
     "calm_reach": calm_reach,
+    "constant_head_inflow": constant_head_inflow,
 }
 
 
