@@ -186,6 +186,11 @@ def _quads(fr):
 
 def _snapshots(a, b, times, folder: Path, scene) -> list[str]:
     """SPH particles coloured by speed | VOF alpha.water | VOF speed (where alpha >= 1/2)."""
+    import os
+    if not os.environ.get("DISPLAY"):
+        # headless: render through EGL directly instead of trying X first (VTK then warns "bad X
+        # server connection" before falling back to EGL anyway)
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
     pv.OFF_SCREEN = True
     files = []

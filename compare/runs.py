@@ -2,9 +2,11 @@
 
 The comparison's runs live under ``ROOT/<scene>[_<preset>]/compare/{sph,foam}/<key>``:
 
-- SPH key: ``scenes.scene_hash`` of the resolved scene (its dx and output interval included);
+- SPH key: ``scenes.scene_hash`` of the resolved scene (its dx and output interval included),
+  then the code version (``scenes.code_version``: release + git commit, ``.dirty`` for uncommitted
+  changes), so a run made by other code is not reused;
 - VOF key: the hash of the scene with ``numerics.dx`` replaced by the cell size (VOF does not use
-  dx), then ``_cell<cell>``: changing the SPH dx does not rerun VOF.
+  dx), then ``_cell<cell>`` and the code version: changing the SPH dx does not rerun VOF.
 
 A folder with ``meta.json`` is complete (both solvers write atomically) and is reused as it is;
 an SPH run stopped by a guard (``status = "unstable"``) is reused too, and compared up to its
@@ -66,13 +68,19 @@ def scene_dir(scene, root: Path) -> Path:
     return Path(root) / tag / "compare"
 
 
+def _version_tag() -> str:
+    """The code version in a folder name: a run made by other code is not reused."""
+    from scenes import code_version
+    return code_version().replace("+", "_")
+
+
 def sph_path(scene, root: Path) -> Path:
-    return scene_dir(scene, root) / "sph" / scene_hash(scene)
+    return scene_dir(scene, root) / "sph" / f"{scene_hash(scene)}_{_version_tag()}"
 
 
 def foam_path(scene, cell: float, root: Path) -> Path:
     canon = dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics, dx=cell))
-    return scene_dir(scene, root) / "foam" / f"{scene_hash(canon)}_cell{cell:g}"
+    return scene_dir(scene, root) / "foam" / f"{scene_hash(canon)}_cell{cell:g}_{_version_tag()}"
 
 
 def ensure_sph(scene, root: Path, say=print) -> tuple[Path, bool]:
