@@ -11,13 +11,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
-from scenes import load_scene
-from scenes.provenance import write_json
+# this checkout's packages, not an editable install of another one (`python bench/...` puts only
+# bench/ on sys.path)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import foam_cases as fc
-from compare.dam_break import foam_report
+from scenes import load_scene  # noqa: E402
+from scenes.provenance import write_json  # noqa: E402
+
+import foam_cases as fc  # noqa: E402
+from compare.dam_break import foam_report  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -87,13 +87,16 @@ def fv_schemes() -> dict:
 
 
 def fv_solution() -> dict:
-    p_rgh = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-7, "relTol": 0.05}
+    # p_rgh: GAMG (as in OpenFOAM's interFoam wave tutorials) rather than the damBreak tutorial's
+    # PCG/DIC, same tolerances. PCG's iterations grow with the mesh (54 per solve on the 5 mm dam
+    # break in a 0.8 m tank, 81 in a 1.6 m one; cost ~ cells^1.5), GAMG's stay about constant.
+    p_rgh = {"solver": "GAMG", "smoother": "DIC", "tolerance": 1e-7, "relTol": 0.05}
     return {
         "solvers": {
             '"alpha.water.*"': {"nAlphaCorr": 2, "nAlphaSubCycles": 1, "cAlpha": 1,
                                 "MULESCorr": True, "nLimiterIter": 3, "solver": "smoothSolver",
                                 "smoother": "symGaussSeidel", "tolerance": 1e-8, "relTol": 0},
-            '"pcorr.*"': {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-5,
+            '"pcorr.*"': {"solver": "GAMG", "smoother": "DIC", "tolerance": 1e-5,
                           "relTol": 0},
             "p_rgh": p_rgh,
             "p_rghFinal": {**p_rgh, "relTol": 0},

@@ -1,5 +1,6 @@
-"""Dam break in VOF for 1 s at 5 mm and 2.5 mm cells against Martin & Moyce (slow: about 1 and
-8 minutes on one core). The same numbers come from
+"""Dam break in VOF for 1 s at 5 mm and 2.5 mm cells against Martin & Moyce (slow: about 3 and
+25 minutes on one core; the tank is 1.6 m tall so that no water leaves). The same numbers come
+from
     .venv/bin/python bench/bench_foam.py --cell 0.005 --cell 0.0025
 """
 from __future__ import annotations
@@ -27,7 +28,16 @@ def test_dam_break_against_martin_moyce(tmp_path, cell):
     for key, dev in mm["height_deviation"].items():
         tau = float(key.split("=")[1])
         assert abs(dev) < (0.05 if tau <= 2.0 else 0.2), (key, dev)
-    # the solver conserves water: what is in the tank plus what left over the top
-    assert abs(meta["water_volume"]["balance_drift"]) < 0.005
-    # about 2.5 % splashes out over the 0.6 m tank walls (the right-wall run-up jet)
-    assert abs(meta["water_volume"]["drift"]) < 0.05
+    # Issue 3's criterion: the water volume in the tank conserved within 0.5 % over the whole
+    # second. The 1.6 m walls are above the run-up jet's ballistic apex (docs/foam.md), so no
+    # water may leave, and MULES keeps the alpha integral to the linear solvers' tolerance
+    # (measured drift ~1e-4); 0.5 % fails on a leaking tank (0.8 m walls: -1.8 %) or a
+    # non-conservative alpha scheme.
+    wv = meta["water_volume"]
+    assert abs(wv["drift"]) < 0.005, wv
+    assert wv["max_abs_drift"] < 0.005, wv
+    # what left through the open top: at most spray (the jet's apex estimate puts under 0.02 %
+    # of the water above 1.6 m); 0.1 % of the initial volume
+    assert wv["left_through_open_patches"] < 1e-3 * wv["initial"], wv
+    assert abs(wv["balance_drift"]) < 0.005, wv
+
