@@ -84,7 +84,10 @@ def test_dam_break_front_advances_and_volume_is_conserved(dam_case):
     assert res["front"][0] < 0.16 and res["front"][-1] > 0.35     # released column surges
     assert np.all(np.diff(res["front"]) > -0.011)                 # never recedes (1 cell)
     assert res["height"][-1] < 0.8 * 0.292
+    # issue 3's 0.5 %: nothing reaches the open top by 0.2 s and MULES conserves alpha to the
+    # solver tolerance (measured ~1e-6), so a leak or a non-conservative scheme fails it
     assert abs(meta["water_volume"]["drift"]) < 0.005
+    assert meta["water_volume"]["left_through_open_patches"] < 1e-9 * meta["water_volume"]["initial"]
     assert abs(meta["water_volume"]["balance_drift"]) < 0.005
     for key in ("scene", "cells", "steps", "wall_time_s", "openfoam", "code_version"):
         assert meta[key], key

@@ -1,5 +1,5 @@
 """Dam break in VOF for 1 s at 5 mm and 2.5 mm cells against Martin & Moyce (slow: about 3 and
-25 minutes on one core; the tank is 1.6 m tall so that no water leaves). The same numbers come
+50 minutes on one core; the tank is 1.6 m tall so that no water leaves). The same numbers come
 from
     .venv/bin/python bench/bench_foam.py --cell 0.005 --cell 0.0025
 """
