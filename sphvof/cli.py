@@ -84,9 +84,10 @@ def cmd_run(args) -> int:
     rep = _dam_break_report(scene, out)
     if rep:
         d = rep["SPH"]
-        fr = ", ".join(f"{k} {v:+.1%}" for k, v in d["front_deviation"].items())
+        fr = ", ".join(f"{k} {v:+.1%}" for k, v in d["front_deviation"].items()) or "n/a"
+        hmax = d["height_max_abs_deviation_tau_le_3"]       # None: the run ends before tau = 0.56
         _say(args, f"Martin & Moyce: front {fr}; height max |dev| (tau <= 3) "
-                   f"{d['height_max_abs_deviation_tau_le_3']:.1%} -> {out / 'martin_moyce.png'}")
+                   f"{'n/a' if hmax is None else f'{hmax:.1%}'} -> {out / 'martin_moyce.png'}")
     return 0
 
 
