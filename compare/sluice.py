@@ -291,8 +291,14 @@ def analyse(run_path: Path) -> dict:
     scene = run.scene
     sec = read_sections(run.path)
     res = {"solver": run.source, "run": str(run.path), "jet": jet_summary(sec, scene),
-           "paper_points": paper_points(sec), "replenishment": replenishment(sec),
+           "paper_points": paper_points(sec),
            "layout": scene.geometry.baffles[0].layout.value if scene.geometry.baffles else None}
+    if "x20" in sec:
+        res["replenishment"] = replenishment(sec)
+    if (run.path / "volumes.csv").exists():
+        with open(run.path / "volumes.csv") as fh:
+            last = list(csv.DictReader(fh))[-1]
+        res["volumes_m2"] = {k: float(v) for k, v in last.items()}
     if sec["x65"]["t"][-1] >= 20.0 - 1e-6:
         res["sequent_depth"] = sequent_depth(sec, scene)
     if (run.path / "probes.csv").exists():
@@ -301,7 +307,7 @@ def analyse(run_path: Path) -> dict:
         except (KeyError, IndexError):
             pass
     lay = res["layout"]
-    if lay in PAPER_TABLE3:
+    if lay in PAPER_TABLE3 and "replenishment" in res:
         res["replenishment"]["paper_lambda_percent"] = PAPER_TABLE3[lay][2]
     return res
 
@@ -336,7 +342,12 @@ def run_report(run_path: Path, say=print) -> dict:
     say(f"jet (t = {j['window_s'][0]:g}-{j['window_s'][1]:g} s): H = {j['H_m']:.2f} m, y1 = {j['y1_m']:.2f} m "
         f"(Cc {j['Cc']:.3f}), V1 = {j['V1_ms']:.2f} m/s, q = {j['q_m2s']:.2f} m^2/s, Cd = {j['Cd']:.3f}, "
         f"Fr1 = {j['Fr1']:.2f}, Belanger y2 = {j['y2_belanger_m']:.2f} m")
-    r = res["replenishment"]
+    r = res.get("replenishment")
+    if r is None:
+        v = res.get("volumes_m2", {})
+        say(f"volumes at the end [m^2]: in the domain {v.get('volume', math.nan):.1f}, "
+            f"inflow {v.get('inflow', math.nan):.1f}, outflow {v.get('outflow', math.nan):.1f}")
+        return res
     say(f"replenishment to t = {r['t_end_s']:g} s: baffle {r['inflow_m2']:.0f} m^2, gate {r['gate_outflow_m2']:.0f} m^2, "
         f"lambda = {r['lambda_percent']:.1f} %")
     return res

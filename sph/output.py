@@ -102,6 +102,17 @@ class Sampler:
             n = max(1, int(math.ceil((hi - lo) / ds)))
             ys = lo + (np.arange(n) + 0.5) * (hi - lo) / n
             self.lines.append((s, ys, (hi - lo) / n))
+        # the surge front as compare.quantities.front_position defines it for both solvers: the
+        # largest x of sample points (spacing ds, rows in the band) with phi >= 1/2
+        (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
+        self.front_grids = []
+        for f in scene.outputs.fronts:
+            ny = max(1, int(math.ceil((f.y_max - f.y_min) / ds - 1e-9)))
+            fy = f.y_min + (np.arange(ny) + 0.5) * (f.y_max - f.y_min) / ny
+            nx = max(2, int(math.ceil((x1 - x0) / ds)))
+            fx = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
+            X, Y = np.meshgrid(fx, fy)
+            self.front_grids.append((f, X.ravel().copy(), Y.ravel().copy()))
 
     def __call__(self, sim: Simulation) -> None:
         t = sim.t
@@ -114,15 +125,19 @@ class Sampler:
             out = sim.interpolate(pts[:, 0], pts[:, 1])
             for p, row in zip(self.scene.outputs.probes, out):
                 self.probes.append((t, p.name, p.point[0], p.point[1], row[0], row[1], row[2], row[3]))
-        for f in self.scene.outputs.fronts:
-            self.fronts.append((t, f.name, front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
+        for f, X, Y in self.front_grids:
+            phi = sim.interpolate(X, Y)[:, 0]
+            wet = phi >= 0.5
+            self.fronts.append((t, f.name, float(X[wet].max()) if wet.any() else float("nan"),
+                                front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
         bal = sim.mass_balance()
         self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
 
     def write(self, folder: Path) -> None:
         _csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
         _csv(folder / "probes.csv", ["t", "probe", "x", "y", "phi", "u", "v", "p"], self.probes)
-        _csv(folder / "fronts.csv", ["t", "front", "x"], self.fronts)
+        # x: the largest x with phi >= 1/2 (compare's definition); x_leading: the leading particle
+        _csv(folder / "fronts.csv", ["t", "front", "x", "x_leading"], self.fronts)
         # water volume per unit width [m^2]: in the domain, removed by outlets, added by inflows
         _csv(folder / "volumes.csv", ["t", "volume", "outflow", "inflow"], self.volumes)
 
