@@ -146,10 +146,16 @@ def initial_bottom_pressure(run: Path, scene) -> dict:
     g = abs(scene.fluid.g[1])
     rho = scene.fluid.rho0
     y_bed = 26.0
-    p_bed = float(first["p"]) + rho * g * (float(first["y"]) - y_bed)
+    lift = rho * g * (float(first["y"]) - y_bed)
+    p_bed = float(first["p"]) + lift
     exact = rho * g * 13.0
+    # summation density starts from positions alone (p = 0 at t = 0): its hydrostatic state is
+    # the one the water settles into, read over 0.25-0.5 s (before the drawdown reaches x = 40 m)
+    early = [float(r["p"]) for r in rows if 0.25 - 1e-9 <= float(r["t"]) <= 0.5 + 1e-9]
+    settled = (sum(early) / len(early) + lift) if early else math.nan
     return {"t_s": float(first["t"]), "probe_p_Pa": float(first["p"]), "bed_p_Pa": p_bed,
-            "exact_Pa": exact, "paper_Pa": 127.4e3, "deviation": p_bed / exact - 1.0}
+            "exact_Pa": exact, "paper_Pa": 127.4e3, "deviation": p_bed / exact - 1.0,
+            "bed_p_settled_0.25_0.5s_Pa": settled, "deviation_settled": settled / exact - 1.0}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -168,6 +174,13 @@ def _fluid_points(run, t: float):
         return fr.x[fl], fr.y[fl], fr.vx[fl], fr.vy[fl], fr.p[fl]
     wet = fr.alpha >= 0.5
     return fr.C[wet, 0], fr.C[wet, 1], fr.U[wet, 0], fr.U[wet, 1], fr.p[wet]
+
+
+def _spacing(run) -> float:
+    """Particle spacing or cell size [m] (marker sizes follow it)."""
+    if run.source == "SPH":
+        return float(run.meta["numerics"]["dx"])
+    return float(run.info.get("hx", 0.25))
 
 
 def _walls(ax, scene):
@@ -194,7 +207,8 @@ def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
         for ax, t in zip(axes[:, 0], times):
             x, y, u, v, p = _fluid_points(run, t)
             val = np.hypot(u, v) if qty == "speed" else p / 1e3
-            sc = ax.scatter(x, y, c=val, s=1.2, marker="s", cmap=cmap, vmin=lim[0], vmax=lim[1],
+            sc = ax.scatter(x, y, c=val, s=1.2 * (_spacing(run) / 0.25) ** 2, marker="s", cmap=cmap,
+                            vmin=lim[0], vmax=lim[1],
                             linewidths=0, rasterized=True)
             _walls(ax, scene)
             ax.set_xlim(x0, x1)
