@@ -308,10 +308,9 @@ class ConstantHeadInflowParams:
     """Water enters through the ``inlet`` opening named ``opening`` (a vertical side of the
     domain box, from the bed up to at least ``level``) so that the level beside it stays at
     ``level``: an alternative to a replenishment tank. SPH closes the opening with wall particles
-    and tops up, at every sampling time, each particle column of the zone within ``zone_width`` of
-    it whose surface has fallen a particle spacing below ``level``, with particles moving at the
-    column's mean horizontal speed; VOF makes the opening a total-pressure inlet at the
-    hydrostatic head of ``level``."""
+    and, at every sampling time, gives every empty site of the zone's particle lattice (within
+    ``zone_width`` of it, below ``level``) a particle moving with the zone's mean horizontal
+    speed; VOF makes the opening a total-pressure inlet at the hydrostatic head of ``level``."""
     opening: str
     level: float = spec("m")
     zone_width: float = spec("m", 0.0, None, lo_open=True, default=2.0)

@@ -2,10 +2,10 @@
 
 The inlet opening (a vertical side of the domain box, from the bed up) is closed for SPH by wall
 particles (:func:`inlet_closures`), and the zone of width ``zone_width`` beside it is a reservoir
-of unlimited supply: at every event (sampling time) each lattice column x_c of the zone whose
-highest fluid particle (within dx/2 of x_c) lies at or below ``level - 3 dx / 2`` is topped up with
-particles moving at the column's mean horizontal velocity, dx apart, up to ``level - dx/2``, none closer than 0.9 dx to a particle there (the free surface of a lattice of spacing dx
-lies dx/2 above its top row). The added volume is counted (``Simulation.inflow_volume``), so mass
+of unlimited supply: at every event (sampling time) every site of the zone's lattice below
+``level`` (columns dx apart from the opening, rows dx apart from the bed; the free surface of such
+a lattice lies dx/2 above its top row) with no particle within 0.9 dx gets one, moving at the
+zone's mean horizontal velocity. The added volume is counted (``Simulation.inflow_volume``), so mass
 bookkeeping stays exact. Between events the level falls by at most the drawdown of one sampling
 interval (about q dt_sample / zone_width: 0.4 m for q = 16 m^2/s, 0.05 s and 2 m), so the head is
 constant to that accuracy. An alternative to a replenishment tank (issue 4), of the kind of the
@@ -54,39 +54,31 @@ def constant_head_inflow(params) -> Effect:
             state["cols"] = x_in + sign * (np.arange(n) + 0.5) * dx
             state["bed"] = min(op.start[1], op.end[1])
         cols, bed, level = state["cols"], state["bed"], params.level
-        fl = sim.kind == FLUID
-        xs, ys = sim.x[fl], sim.y[fl]
-        zone = (xs >= cols.min() - dx / 2) & (xs <= cols.max() + dx / 2)
-        xs, ys = xs[zone], ys[zone]
-        us = sim.vx[fl][zone]
-        new, vel = [], []
-        for xc in cols:
-            sel = np.abs(xs - xc) < dx / 2
-            top = float(ys[sel].max()) if sel.any() else bed - dx / 2
-            if top > level - 1.5 * dx + 1e-9:
-                continue
-            # new water moves on with the column's mean horizontal speed: supply, not a
-            # pile of water at rest that the flow must first accelerate (that would need a mound
-            # above the level to drive it and the head would sag by its height)
-            u_col = float(us[sel].mean()) if sel.any() else 0.0
-            y = top + dx
-            while y <= level - dx / 2 + 1e-9:
-                new.append((xc, y))
-                vel.append((u_col, 0.0))
-                y += dx
-        if new:
-            pts = np.array(new)
-            vel = np.array(vel)
-            # never closer than 0.9 dx to a particle already there (a neighbour column's drifted
-            # particle): an overlap would be a density spike of the order of the overlap
-            from scipy.spatial import cKDTree
-            d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(pts)
-            keep = d >= 0.9 * dx
-            sim.add_fluid(pts[keep], vel[keep])
+        if "sites" not in state:
+            # the zone's lattice below the level: columns x_c, rows bed + (k + 1/2) dx
+            rows = bed + (np.arange(int(np.floor((level - bed) / dx + 1e-9))) + 0.5) * dx
+            X, Y = np.meshgrid(cols, rows)
+            state["sites"] = np.column_stack([X.ravel(), Y.ravel()])
+        sites = state["sites"]
+        # every site with no particle within 0.9 dx gets one: the zone stays full to the level
+        # whatever the flow does in it (holes, a film on the closure wall), and a new particle
+        # never overlaps one already there (an overlap is a density spike)
+        from scipy.spatial import cKDTree
+        d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(sites)
+        empty = d >= 0.9 * dx
+        if not empty.any():
+            return
+        pts = sites[empty]
+        # new water moves on with the zone's mean horizontal speed: supply, not water at rest
+        # that the flow must first accelerate (that would need a mound above the level)
+        fl = (sim.kind == FLUID) & (np.abs(sim.x - cols.mean()) <= (cols.max() - cols.min()) / 2 + dx / 2)
+        u = float(sim.vx[fl].mean()) if fl.any() else 0.0
+        vel = np.column_stack([np.full(len(pts), u), np.zeros(len(pts))])
+        sim.add_fluid(pts, vel)
 
     return Effect(
         name="constant_head_inflow",
-        summary="top up the zone beside an inlet to `level` at every event (moving with the column); count the volume",
+        summary="refill every empty lattice site of the zone beside an inlet below `level` at every event; count the volume",
         reference="project's construction; cf. Federico et al. (2012) doi:10.1016/j.euromechflu.2012.02.002",
         on_event=refill,
     )
