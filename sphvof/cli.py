@@ -184,6 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
         compare_commands = None
     if compare_commands is not None:
         compare_commands.add_parser(sub)
+    # `sphvof study` lives with the studies (sphvof/study/commands.py: add_parser(sub))
+    from sphvof.study import commands as study_commands
+    study_commands.add_parser(sub)
 
     p = sub.add_parser("doctor", help="state of OpenFOAM, gmsh, MPI and numba",
                        description="Print the state of every external piece.")

@@ -1,0 +1,377 @@
+"""``sphvof study cost SCENE``: what accuracy costs in time.
+
+For each solver a resolution ladder of ``levels`` levels, halving the SPH particle spacing dx and
+the VOF cell size from the coarsest one; every level records wall time, particles or cells,
+steps and peak memory, and its error:
+
+- ``e_exp``   against the experiment (scenes whose ``reference.dataset`` is Martin & Moyce's):
+              the RMS of the relative deviations (simulated - experiment)/experiment of the surge
+              front at the tabulated T = t sqrt(2g/L) in [1, 3] and of the residual column height
+              at the tabulated tau = t sqrt(g/L) <= 3 (compare.dam_break / compare.experiments);
+- ``e_self``  against the finest level of the same method, and ``e_other`` against the finest
+              level of the other method: the mean of the relative L2 errors
+              (compare.metrics.relative_l2) of the front series and the column-height series on
+              the reference's time grid (t >= 0.05 s, where both are defined).
+
+From the three finest levels the observed order p and Roache's GCI of two scalars (the front
+position at ``FRONT_T`` and the column height at ``HEIGHT_T``, :mod:`.convergence`), and the
+least-squares slope of log e_self against log h. The Pareto chart plots e_exp (or e_other
+where the scene has no experiment) against the run's wall time (``run_wall_s``: the solver call
+as ``sphvof run`` makes it, SPH compilation and output included, VOF meshing included).
+A point is Pareto-optimal when no other run of the study is both faster and more accurate.
+
+The option sweep runs SPH at one level (``option_dx``) with one change each against the
+scene's own physics (summation density instead of continuity + delta-SPH, no delta-SPH, cubic
+spline, repulsive walls, artificial viscosity alphas).
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .convergence import observed_order, slope_order
+from .runs import RunSpec, run_all
+
+# per-scene defaults: the coarsest SPH dx and VOF cell, the simulated time and the option level.
+# dam_break: the Martin & Moyce tables end at T = 3 (t = 0.26 s) and tau = 3 (t = 0.37 s): 0.4 s
+# covers them. The 4 default levels (SPH dx 16, 8, 4, 2 mm; VOF cells 20, 10, 5, 2.5 mm) and the
+# option sweep at dx = 4 mm take about 15-20 min on 2 cores (measured: docs/studies.md);
+# --levels 5 adds dx = 1 mm and cells of 1.25 mm (each about 8x the cost of the level before).
+DEFAULTS = {
+    "dam_break": {"sph_dx": 0.016, "cell": 0.02, "end_time": 0.4, "option_dx": 0.004},
+}
+FRONT_T, HEIGHT_T = 0.2, 0.3     # [s] the GCI scalars (dam break: mid-surge, mid-collapse)
+T_MIN = 0.05                     # [s] series errors from here (the front is not defined before)
+ALPHAS = (0.02, 0.1, 0.3)
+
+
+@dataclass(frozen=True)
+class CostPlan:
+    scene: str
+    preset: str | None
+    overrides: tuple[str, ...]
+    levels: int
+    sph_dx: float
+    cell: float
+    end_time: float
+    option_dx: float | None
+    solvers: tuple[str, ...]
+
+    def common(self) -> tuple[str, ...]:
+        # field output only at the start and the end: the study reads the sampled series
+        return tuple(self.overrides) + (f"numerics.end_time={self.end_time!r}",
+                                        f"outputs.interval={self.end_time!r}")
+
+    def ladder(self, solver: str) -> list[float]:
+        c = self.sph_dx if solver == "sph" else self.cell
+        return [round(c / 2 ** k, 10) for k in range(self.levels)]
+
+    def specs(self, scene) -> tuple[list[RunSpec], list[RunSpec]]:
+        lad = []
+        for solver in self.solvers:
+            for k, res in enumerate(self.ladder(solver)):
+                lad.append(RunSpec(solver, self.scene, res, self.preset, self.common(),
+                                   label=f"{solver} L{k} {res * 1000:g} mm"))
+        opts = []
+        if self.option_dx and "sph" in self.solvers:
+            for name, ov in option_variants(scene):
+                opts.append(RunSpec("sph", self.scene, self.option_dx, self.preset, self.common() + ov,
+                                    label=f"option: {name}"))
+        return lad, opts
+
+
+def make_plan(scene_name: str, preset=None, overrides=(), levels: int = 4, sph_dx=None, cell=None,
+              end_time=None, option_dx=None, options: bool = True, solvers=("sph", "foam")) -> tuple[CostPlan, object]:
+    from scenes import SceneError, load_scene
+    base = load_scene(scene_name, preset=preset, overrides=list(overrides))
+    if not base.outputs.fronts and not base.outputs.sections:
+        raise SceneError(f"scene {base.name!r}: the cost study measures fronts and sections; "
+                         "allowed: a scene with outputs.fronts or outputs.sections")
+    if levels < 3:
+        raise SceneError(f"--levels {levels}: allowed: 3 or more (the observed order needs three levels)")
+    d = DEFAULTS.get(base.name, {})
+    import foam_cases
+    sph_dx = sph_dx or d.get("sph_dx") or base.numerics.dx * 2 ** (levels - 2)
+    cell = cell or d.get("cell") or foam_cases.default_cell(base) * 2 ** (levels - 2)
+    end_time = end_time or d.get("end_time") or base.numerics.end_time
+    if options and option_dx is None:
+        option_dx = d.get("option_dx") or round(sph_dx / 4, 10)
+    for name, v in (("--sph-dx", sph_dx), ("--cell", cell), ("--end-time", end_time)):
+        if not v > 0:
+            raise SceneError(f"{name} {v!r}: allowed: a positive number")
+    plan = CostPlan(scene_name, preset, tuple(overrides), levels, sph_dx, cell, end_time,
+                    option_dx if options else None, tuple(solvers))
+    return plan, base
+
+
+def option_variants(scene) -> list[tuple[str, tuple[str, ...]]]:
+    """(name, overrides) of the SPH option sweep, each one change against the scene's physics."""
+    e = scene.effects
+    out = [("scene physics (baseline)", ())]
+    dens_off = tuple(f"effects.{n}=off" for n in ("continuity_density", "fourtakas_diffusion",
+                                                  "molteni_colagrossi_diffusion") if getattr(e, n) is not None)
+    if e.continuity_density is not None:
+        # summation density is deficient at the free surface: negative pressures clamped (the
+        # paper preset's reading)
+        out.append(("summation density (no delta-SPH)",
+                    dens_off + ("effects.summation_density=on", "effects.tait_eos.clamp_negative=true")))
+        diff = [n for n in ("fourtakas_diffusion", "molteni_colagrossi_diffusion") if getattr(e, n) is not None]
+        if diff:
+            out.append(("continuity without delta-SPH", tuple(f"effects.{n}=off" for n in diff)))
+    other = "cubic_spline" if scene.numerics.kernel.value != "cubic_spline" else "wendland_c2"
+    out.append((f"kernel {other}", (f"numerics.kernel={other}",)))
+    if e.dynamic_boundary is not None and e.repulsive_wall is None:
+        from sph.numerics import water_height
+        g = math.hypot(*scene.fluid.g)
+        D = 5 * g * water_height(scene)      # Liu & Liu (2003): D ~ 5 g H, as the paper preset
+        out.append(("repulsive walls (n1 = 4, n2 = 2)",
+                    ("effects.dynamic_boundary=off", "effects.repulsive_wall=on",
+                     f"effects.repulsive_wall.D={D:.4g}", "effects.repulsive_wall.n1=4",
+                     "effects.repulsive_wall.n2=2")))
+    if e.monaghan_viscosity is not None:
+        for a in ALPHAS:
+            if abs(a - e.monaghan_viscosity.alpha) > 1e-12:
+                out.append((f"viscosity alpha = {a:g}", (f"effects.monaghan_viscosity.alpha={a:g}",)))
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+def series_of(result: dict, scene) -> dict | None:
+    """{'t', 'front', 'height'} of a run (SPH or VOF), or None when it wrote none."""
+    from compare import dam_break
+    run = Path(result["folder"]) / "run"
+    try:
+        if result["solver"] == "sph":
+            return dam_break.sph_series(run)
+        if result.get("status") != "ok":
+            return None
+        return dam_break.foam_series(run, scene)
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def exp_error(s: dict, scene) -> dict:
+    """e_exp and the max deviations against Martin & Moyce (module docstring)."""
+    from compare import dam_break
+    from compare.experiments import (MartinMoyce, front_to_dimensionless, height_to_dimensionless,
+                                     relative_deviation)
+    nan = {"e_exp": math.nan, "front_dev_max": math.nan, "height_dev_max": math.nan}
+    if s is None or scene.reference is None or scene.reference.dataset != "martin_moyce_1952_n2":
+        return nan
+    L, g = scene.reference.length, math.hypot(*scene.fluid.g)
+    mm = MartinMoyce.load()
+    ok = np.isfinite(s["front"])
+    T, Z = front_to_dimensionless(s["t"][ok], s["front"][ok], L, g)
+    okh = np.isfinite(s["height"])
+    tau, H = height_to_dimensionless(s["t"][okh], s["height"][okh], L, g)
+    devs = []
+    if len(T):
+        at = mm.T_front[(mm.T_front >= 1) & (mm.T_front <= min(3, T.max()))]
+        devs += list(relative_deviation(T, Z, mm.T_front, mm.Z_front, at))
+    if len(tau):
+        at = mm.tau_height[mm.tau_height <= min(3, tau.max())]
+        devs += list(relative_deviation(tau, H, mm.tau_height, mm.H_height, at))
+    d = dam_break.deviations(s["t"], s["front"], s["height"], L, g)
+    return {"e_exp": float(np.sqrt(np.mean(np.square(devs)))) if devs else math.nan,
+            "front_dev_max": d["front_max_abs_deviation_T_1_3"] or math.nan,
+            "height_dev_max": d["height_max_abs_deviation_tau_le_3"] or math.nan}
+
+
+def series_error(a: dict | None, ref: dict | None) -> float:
+    """Mean relative L2 of front and height of ``a`` against ``ref`` on ref's times >= T_MIN."""
+    from compare.metrics import relative_l2
+    if a is None or ref is None:
+        return math.nan
+    t = ref["t"][ref["t"] >= T_MIN]
+    errs = []
+    for q in ("front", "height"):
+        oka, okr = np.isfinite(a[q]), np.isfinite(ref[q])
+        if oka.sum() < 2 or okr.sum() < 2:
+            continue
+        tt = t[(t >= a["t"][oka].min()) & (t <= a["t"][oka].max())]
+        if len(tt) < 2:
+            continue
+        errs.append(relative_l2(np.interp(tt, a["t"][oka], a[q][oka]), np.interp(tt, ref["t"][okr], ref[q][okr])))
+    return float(np.mean(errs)) if errs else math.nan
+
+
+def value_at(s: dict | None, q: str, t: float) -> float:
+    if s is None:
+        return math.nan
+    ok = np.isfinite(s[q])
+    if ok.sum() < 2 or not (s["t"][ok].min() <= t <= s["t"][ok].max()):
+        return math.nan
+    return float(np.interp(t, s["t"][ok], s[q][ok]))
+
+
+def pareto_flags(points: list[tuple[float, float]]) -> list[bool]:
+    """True for each (time, error) point that no other point beats in both (ties allowed)."""
+    out = []
+    for i, (t, e) in enumerate(points):
+        if not (math.isfinite(t) and math.isfinite(e)):
+            out.append(False)
+            continue
+        dominated = any(j != i and math.isfinite(t2) and math.isfinite(e2) and t2 <= t and e2 <= e
+                        and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points))
+        out.append(not dominated)
+    return out
+
+
+def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: list[dict]) -> dict:
+    series = {r["key"]: series_of(r, scene) for r in ladder_results + option_results}
+    by_method = {s: [r for r in ladder_results if r["solver"] == s] for s in plan.solvers}
+    finest = {s: series[rs[-1]["key"]] if rs else None for s, rs in by_method.items()}
+    rows, conv = [], []
+    for solver, rs in by_method.items():
+        other = next((o for o in plan.solvers if o != solver), None)
+        for k, r in enumerate(rs):
+            s = series[r["key"]]
+            row = _row(r, solver, k, scene, s)
+            row["e_self"] = series_error(s, finest[solver]) if k < len(rs) - 1 else 0.0
+            row["e_other"] = series_error(s, finest[other]) if other else math.nan
+            rows.append(row)
+        h = [r["resolution"] for r in rs]
+        for q, t in (("front", FRONT_T), ("height", HEIGHT_T)):
+            f = [value_at(series[r["key"]], q, t) for r in rs]
+            if len(f) >= 3:
+                oo = observed_order(f[-1], f[-2], f[-3], r=h[-2] / h[-1])
+                conv.append({"method": solver, "quantity": f"{q}(t = {t:g} s) [m]",
+                             "h_fine": h[-1], **oo})
+        es = [rw["e_self"] for rw in rows if rw["method"] == solver][:-1]
+        conv.append({"method": solver, "quantity": "slope of log e_self vs log h", "h_fine": h[-1],
+                     "p": slope_order(h[:-1], es), "kind": "least squares",
+                     "f1": math.nan, "f2": math.nan, "f3": math.nan, "r": 2.0, "f_ext": math.nan,
+                     "gci_fine": math.nan, "gci_coarse": math.nan, "asymptotic": math.nan})
+    opts = []
+    for r in option_results:
+        s = series[r["key"]]
+        row = _row(r, "sph", None, scene, s)
+        row["option"] = r["label"].removeprefix("option: ")
+        row["e_other"] = series_error(s, finest.get("foam")) if "foam" in plan.solvers else math.nan
+        opts.append(row)
+    metric = "e_exp" if any(math.isfinite(r["e_exp"]) for r in rows) else "e_other"
+    flags = pareto_flags([(r["wall_s"], r[metric]) for r in rows + opts])
+    for r, f in zip(rows + opts, flags):
+        r["pareto"] = f
+    return {"levels": rows, "options": opts, "convergence": conv, "metric": metric}
+
+
+def _row(r: dict, solver: str, level, scene, s) -> dict:
+    return {"method": solver, "level": level, "resolution_mm": r["resolution"] * 1000,
+            "resolution": r["resolution"], "size": r.get("size"), "size_unit": r.get("size_unit"),
+            "steps": r.get("steps"), "wall_s": r.get("run_wall_s", math.nan), "solver_s": r.get("solver_s"),
+            "compile_s": r.get("compile_s"), "process_wall_s": r.get("process_wall_s"),
+            "peak_rss_mb": r.get("peak_rss_mb"), "status": r.get("status"), **exp_error(s, scene)}
+
+
+# ----------------------------------------------------------------------------------------------
+LEVEL_COLS = [("method", "method", "{}"), ("level", "level", "{}"), ("resolution_mm", "dx/cell [mm]", "{:g}"),
+              ("size", "particles/cells", "{}"), ("steps", "steps", "{}"), ("wall_s", "wall [s]", "{:.1f}"),
+              ("solver_s", "solver [s]", "{:.1f}"), ("peak_rss_mb", "peak RSS [MB]", "{:.0f}"),
+              ("front_dev_max", "front max dev", "{:.1%}"), ("height_dev_max", "height max dev", "{:.1%}"),
+              ("e_exp", "e_exp", "{:.3f}"), ("e_self", "e_self", "{:.3f}"), ("e_other", "e_other", "{:.3f}"),
+              ("pareto", "Pareto", "{}"), ("status", "status", "{}")]
+OPTION_COLS = [("option", "option", "{}")] + [c for c in LEVEL_COLS if c[0] not in ("method", "level", "e_self")]
+CONV_COLS = [("method", "method", "{}"), ("quantity", "quantity", "{}"), ("f3", "f3 (coarse)", "{:.4g}"),
+             ("f2", "f2", "{:.4g}"), ("f1", "f1 (fine)", "{:.4g}"), ("p", "observed order p", "{:.2f}"),
+             ("kind", "convergence", "{}"), ("f_ext", "Richardson f_ext", "{:.4g}"),
+             ("gci_fine", "GCI_fine", "{:.2%}"), ("asymptotic", "GCI32/(r^p GCI21)", "{:.2f}")]
+
+
+def fmt(v, f: str) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    try:
+        return f.format(v)
+    except (ValueError, TypeError):
+        return str(v)
+
+
+def markdown(rows: list[dict], cols) -> str:
+    head = "| " + " | ".join(c[1] for c in cols) + " |"
+    sep = "|" + "|".join("---" for _ in cols) + "|"
+    body = ["| " + " | ".join(fmt(r.get(c[0]), c[2]) for c in cols) + " |" for r in rows]
+    return "\n".join([head, sep] + body)
+
+
+def write_csv(path: Path, rows: list[dict], cols) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([c[0] for c in cols])
+        for r in rows:
+            w.writerow([("" if r.get(c[0]) is None else (f"{r[c[0]]:.6g}" if isinstance(r[c[0]], float) else r[c[0]]))
+                        for c in cols])
+
+
+def pareto_chart(path: Path, res: dict, scene) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    metric = res["metric"]
+    fig, ax = plt.subplots(figsize=(7, 5))
+    style = {"sph": ("o-", "C0", "SPH"), "foam": ("s-", "C1", "interFoam (VOF)")}
+    for m, (mk, col, name) in style.items():
+        rs = [r for r in res["levels"] if r["method"] == m and math.isfinite(r["wall_s"]) and math.isfinite(r[metric])]
+        if not rs:
+            continue
+        ax.plot([r["wall_s"] for r in rs], [r[metric] for r in rs], mk, color=col, label=f"{name} ladder")
+        for r in rs:
+            ax.annotate(f"{r['resolution_mm']:g} mm", (r["wall_s"], r[metric]), textcoords="offset points",
+                        xytext=(4, 4), fontsize=8, color=col)
+    op = [r for r in res["options"] if math.isfinite(r["wall_s"]) and math.isfinite(r[metric])]
+    if op:
+        ax.plot([r["wall_s"] for r in op], [r[metric] for r in op], "^", color="C2", mfc="none",
+                label="SPH options (one level)")
+        for r in op:
+            ax.annotate(r["option"], (r["wall_s"], r[metric]), textcoords="offset points", xytext=(4, -8),
+                        fontsize=6, color="C2")
+    pts = sorted((r["wall_s"], r[metric]) for r in res["levels"] + res["options"] if r.get("pareto"))
+    if pts:
+        ax.step([p[0] for p in pts], [p[1] for p in pts], where="post", color="k", lw=0.8, ls="--",
+                label="Pareto front")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    what = ("RMS relative deviation from Martin & Moyce (front T in [1,3], height tau <= 3)"
+            if metric == "e_exp" else "relative L2 against the other method's finest level")
+    ax.set(xlabel="wall time of the run [s]", ylabel=metric + ": " + what.split(" (")[0],
+           title=f"{scene.name}: error against wall time")
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def run_cost(plan: CostPlan, scene, out: Path, cache: Path, scheduler=None, workers: int = 1,
+             quiet: bool = False) -> dict:
+    """Run (or reuse) every run of the plan and write the study folder; return the summary."""
+    from scenes import scene_to_dict
+    from scenes.provenance import atomic_folder, code_version, write_json
+    lad, opts = plan.specs(scene)
+    oc = run_all(lad + opts, cache, scheduler=scheduler, workers=workers, quiet=quiet, desc="cost study")
+    lad_res, opt_res = oc.results[:len(lad)], oc.results[len(lad):]
+    res = analyse(plan, scene, lad_res, opt_res)
+    with atomic_folder(Path(out)) as tmp:
+        write_csv(tmp / "levels.csv", res["levels"], LEVEL_COLS)
+        write_csv(tmp / "options.csv", res["options"], OPTION_COLS)
+        write_csv(tmp / "convergence.csv", res["convergence"], CONV_COLS)
+        pareto_chart(tmp / "pareto.png", res, scene)
+        md = [f"# Cost study: {scene.name} ({scene.preset or '-'})", "",
+              f"Simulated time {plan.end_time:g} s; {plan.levels} levels per method; SPH dx from "
+              f"{plan.sph_dx * 1000:g} mm, VOF cell from {plan.cell * 1000:g} mm, halved each level.", "",
+              "## Resolution ladder", "", markdown(res["levels"], LEVEL_COLS), "",
+              "## Observed order and GCI (three finest levels)", "", markdown(res["convergence"], CONV_COLS), ""]
+        if res["options"]:
+            md += [f"## SPH options at dx = {plan.option_dx * 1000:g} mm", "", markdown(res["options"], OPTION_COLS), ""]
+        md += ["Definitions: docs/studies.md. Pareto chart: pareto.png.", ""]
+        (tmp / "cost.md").write_text("\n".join(md))
+        summary = {"plan": plan.__dict__, "scene": scene_to_dict(scene), "code_version": code_version(),
+                   "computed_runs": oc.computed, "total_runs": len(oc.results), **res,
+                   "runs": [{"label": r["label"], "key": r["key"], "folder": r["folder"]} for r in oc.results]}
+        write_json(tmp / "study.json", summary)
+    return summary
+

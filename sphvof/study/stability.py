@@ -1,0 +1,393 @@
+"""``sphvof study stability``: hard cases with pass/fail criteria.
+
+Every SPH case is checked from what the solver wrote (its VTU frames, ``last_good.vtu`` and
+``meta.json``), so "never writes NaN" is tested on the files themselves:
+
+- finite       every written position, velocity, pressure and density is finite;
+- penetration  no fluid particle on a wall's solid side (the solver's own solid raster,
+               sph.solver.solid_raster: cells of dx/4 behind each wall line) in any frame;
+- mass         the SPH mass is exact: |M_end / M_0 - 1| <= 1e-12 (fixed particle masses; the bound
+               is round-off of the sum) and the number of fluid particles does not change
+               (closed scenes only; open ones report n/a);
+- density      the 99th percentile of |rho/rho0 - 1| over the fluid particles, at the worst
+               frame, is at most 3 % (weakly compressible SPH aims at ~1 %; the percentile leaves
+               out the few particles of a splash or a water-hammer impact, whose peak is reported);
+- energy       (hydrostatic tank) the mechanical energy E = sum m (|v|^2/2 - g.x) never exceeds
+               E(0) by more than 1e-4 M g H (M the water's mass, H its depth): water at rest can
+               only lose energy; the bound allows the elastic exchange of a weakly compressible
+               start (measured ~1e-6 M g H, docs/studies.md).
+
+Cases where the solver is expected to stop (dt far above the stable limit) pass when the run
+either completes with every criterion met or stops with a diagnosis (``SimulationUnstable``:
+status ``unstable``, criterion and message in meta.json) and no non-finite value in its files.
+The VOF case passes when interFoam completes and the water volume stays within 0.5 % of its
+initial value at every step.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .runs import RunSpec, run_all
+
+DENSITY_BOUND = 0.03
+ENERGY_BOUND = 1e-4
+MASS_BOUND = 1e-12
+VOLUME_BOUND = 0.005
+SLUICE = "sluice_gate"
+
+
+@dataclass
+class Case:
+    name: str
+    what: str
+    specs: list[RunSpec]
+    kind: str                      # "sph", "dt", "lowc0", "repulsive", "foam", "coarse"
+    skip: str | None = None
+    extra: dict = field(default_factory=dict)
+
+
+def _sph(scene, dx, *ov, preset=None, label=""):
+    return RunSpec("sph", scene, dx, preset, tuple(ov), label=label, isolate=False)
+
+
+def cases(quick: bool) -> list[Case]:
+    """The suite; ``quick`` = the low-resolution subset of the default test suite."""
+    from scenes import builtin_names, load_scene
+    from sph.numerics import derive
+    out = []
+    # 1. hydrostatic tank, 10 s
+    dxh = 0.01 if quick else 0.005     # 20 and 40 layers (10 layers, dx = 20 mm: unstable at t = 0.54 s)
+    out.append(Case("hydrostatic tank 10 s", f"hydrostatic_tank, dx = {dxh * 1000:g} mm, 10 s",
+                    [_sph("hydrostatic_tank", dxh, "numerics.end_time=10.0", "outputs.interval=0.1",
+                          label="hydrostatic")], "sph", extra={"energy": True}))
+    # 2. dam break at high resolution, violent impact on the right wall (t ~ 0.2 s) and the
+    # returning wave on the left (t ~ 0.9 s)
+    dxd = 0.016 if quick else 0.002
+    out.append(Case("dam break wall impact", f"dam_break (modern), dx = {dxd * 1000:g} mm, 1 s",
+                    [_sph("dam_break", dxd, "outputs.interval=0.02", label="dam break")], "sph"))
+    # 3. the sluice gate jet
+    if SLUICE in builtin_names():
+        sc = load_scene(SLUICE)
+        dxs = sc.numerics.dx * (2 if quick else 1)
+        out.append(Case("sluice gate jet", f"{SLUICE}, dx = {dxs:g} m, {sc.numerics.end_time:g} s",
+                        [_sph(SLUICE, dxs, label="sluice")], "sph", extra={"jet": True}))
+    else:
+        out.append(Case("sluice gate jet", f"{SLUICE}", [], "sph",
+                        skip=f"scene {SLUICE!r} is not a built-in scene yet (scenes/builtin/{SLUICE}.toml); "
+                             "the case runs once it is"))
+    # 4. the paper's repulsive wall exponents
+    dxp = 0.0076 if quick else 0.0038
+    rep = [_sph("dam_break", dxp, f"effects.repulsive_wall.n1={n1}", f"effects.repulsive_wall.n2={n2}",
+                "outputs.interval=0.02", preset="paper", label=f"repulsive n1={n1} n2={n2}")
+           for n1, n2 in ((12, 4), (4, 2))]
+    out.append(Case("repulsive wall n1=12,n2=4 vs 4,2", f"dam_break (paper), dx = {dxp * 1000:g} mm, 1 s",
+                    rep, "repulsive"))
+    # 5. dt at and above the stable limit (fixed dt; the acoustic limit of derive(), CFL 0.2)
+    dxt = 0.016 if quick else 0.004
+    base = load_scene("dam_break", overrides=[f"numerics.dx={dxt}"])
+    lim = derive(base).dt_limits["acoustic"]
+    for factor in (1.0, 5.0, 20.0):
+        dt = lim * factor
+        out.append(Case(f"fixed dt = {factor:g} x limit", f"dam_break, dx = {dxt * 1000:g} mm, dt = {dt:.3g} s "
+                        f"(limit {lim:.3g} s)",
+                        [_sph("dam_break", dxt, "numerics.dt_mode=fixed", f"numerics.dt={dt!r}",
+                              "outputs.interval=0.02", label=f"dt x{factor:g}")],
+                        "dt", extra={"factor": factor}))
+    # 6. a very coarse dx: the column is 3 particles wide
+    out.append(Case("very coarse dx", "dam_break, dx = 48 mm (3 x 6 particles), 1 s",
+                    [_sph("dam_break", 0.048, "outputs.interval=0.02", label="coarse")], "coarse"))
+    # 7. a speed of sound too low for the flow
+    out.append(Case("c0 too low", f"dam_break, dx = {dxt * 1000:g} mm, c0 = 2.5 sqrt(2 g H) = 6 m/s",
+                    [_sph("dam_break", dxt, "numerics.c0_factor=2.5", "outputs.interval=0.02",
+                          label="low c0")], "lowc0"))
+    # 8. VOF volume conservation
+    cell = 0.02 if quick else 0.01
+    out.append(Case("VOF dam break volume", f"dam_break interFoam, cell = {cell * 1000:g} mm, 1 s",
+                    [RunSpec("foam", "dam_break", cell, None, (), label="vof")], "foam"))  # gmsh needs a main thread
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+def frames(run: Path) -> list[dict]:
+    """Every VTU the run wrote (fields in order, then last_good.vtu), as dicts of arrays."""
+    import meshio
+    run = Path(run)
+    meta = json.loads((run / "meta.json").read_text())
+    files = [(t, run / f) for t, f in zip(meta["outputs"]["times"], meta["outputs"]["fields"])]
+    if (run / "last_good.vtu").exists():
+        files.append((meta["diagnosis"]["last_good"]["t"], run / "last_good.vtu"))
+    out = []
+    for t, f in files:
+        m = meshio.read(f)
+        d = {k: np.asarray(v) for k, v in m.point_data.items()}
+        d["x"], d["y"] = m.points[:, 0], m.points[:, 1]
+        d["t"] = float(t)
+        out.append(d)
+    return out
+
+
+def sph_metrics(result: dict, scene) -> dict:
+    from sph.numerics import derive, water_height
+    from sph.solver import solid_raster
+    run = Path(result["folder"]) / "run"
+    fr = frames(run)
+    num = derive(scene)
+    solid, sf = solid_raster(scene, num)
+    rho0 = scene.fluid.rho0
+    gx, gy = scene.fluid.g
+    m = result["mass_initial"] / max(result["fluid"], 1)
+    finite, pen, counts, p99, peak, E, T, vmax = True, 0, [], [], [], [], [], 0.0
+    for d in fr:
+        fl = d["kind"] == 0
+        arrs = [d["x"], d["y"], d["velocity"], d["pressure"], d["density"]]
+        finite &= all(bool(np.isfinite(a).all()) for a in arrs)
+        x, y = d["x"][fl], d["y"][fl]
+        ix = np.floor((x - sf[0]) * sf[2]).astype(np.int64)
+        iy = np.floor((y - sf[1]) * sf[2]).astype(np.int64)
+        ok = (ix >= 0) & (ix < solid.shape[0]) & (iy >= 0) & (iy < solid.shape[1])
+        pen += int(solid[ix[ok], iy[ok]].sum())
+        counts.append(int(fl.sum()))
+        dev = np.abs(d["density"][fl] / rho0 - 1.0)
+        dev = dev[np.isfinite(dev)]
+        p99.append(float(np.percentile(dev, 99)) if dev.size else math.nan)
+        peak.append(float(dev.max()) if dev.size else math.nan)
+        v = d["velocity"][fl]
+        sp2 = v[:, 0] ** 2 + v[:, 1] ** 2
+        vmax = max(vmax, float(np.sqrt(np.nanmax(sp2))) if sp2.size else 0.0)
+        E.append(m * float(np.sum(0.5 * sp2 - gx * x - gy * y)))
+        T.append(d["t"])
+    closed = not any(o.kind.value in ("inlet", "outlet") for o in scene.geometry.openings)
+    mass_err = abs(result["mass_final"] / result["mass_initial"] - 1.0)
+    H = water_height(scene)
+    M = result["mass_initial"]
+    e_scale = M * math.hypot(gx, gy) * H
+    Ef = [e for e, t in zip(E, T)]
+    return {"finite": finite, "penetrations": pen, "mass_rel_error": mass_err if closed else math.nan,
+            "fluid_count_constant": (len(set(counts)) <= 1) if closed else None,
+            "density_p99_max": float(np.nanmax(p99)) if p99 else math.nan,
+            "density_peak": float(np.nanmax(peak)) if peak else math.nan,
+            "energy_growth": (max(Ef) - Ef[0]) / e_scale if Ef else math.nan,
+            "energy_change_end": (Ef[-1] - Ef[0]) / e_scale if Ef else math.nan,
+            "max_speed": vmax, "c0": result["c0"], "t_end": result["t_end"], "frames": len(fr),
+            "series": {"t": T, "E": [e / e_scale for e in Ef], "p99": p99}}
+
+
+def near_wall(result: dict, scene) -> dict:
+    """Near-wall numbers of a tank scene (bed y = 0, left wall x = 0, walls of the domain box):
+    disorder = mean over frames (t > 0) of std(y)/dx of the fluid particles within 1.5 dx of the
+    bed; penetration = fluid particles (summed over frames) closer than dx/4 to a wall line or
+    beyond it; pressure noise = mean over frames and bed bins (4 dx wide, >= 3 particles) of
+    std(p) of the fluid particles within 2 dx of the bed, over rho0 g H."""
+    from sph.numerics import water_height
+    fr = frames(Path(result["folder"]) / "run")
+    dx = scene.numerics.dx
+    (x0, y0), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    scale = scene.fluid.rho0 * math.hypot(*scene.fluid.g) * water_height(scene)
+    dis, noise, close = [], [], 0
+    for d in fr:
+        if d["t"] <= 0:
+            continue
+        fl = d["kind"] == 0
+        x, y, p = d["x"][fl], d["y"][fl], d["pressure"][fl]
+        dist = np.minimum.reduce([y - y0, x - x0, x1 - x])
+        close += int((dist < 0.25 * dx).sum())
+        bed = y - y0 < 1.5 * dx
+        if bed.sum() >= 3:
+            dis.append(float(np.std(y[bed])) / dx)
+        band = y - y0 < 2 * dx
+        if band.sum() >= 3:
+            b = np.floor((x[band] - x0) / (4 * dx)).astype(int)
+            s = [np.std(p[band][b == k]) for k in np.unique(b) if (b == k).sum() >= 3]
+            if s:
+                noise.append(float(np.mean(s)) / scale)
+    return {"bed_disorder": float(np.mean(dis)) if dis else math.nan,
+            "near_wall_or_beyond": close,
+            "bed_pressure_noise": float(np.mean(noise)) if noise else math.nan}
+
+
+# ----------------------------------------------------------------------------------------------
+def _crit(name, value, bound, ok, fmtv="{:.3g}") -> dict:
+    return {"criterion": name, "value": value, "bound": bound, "pass": bool(ok), "fmt": fmtv}
+
+
+def _generic(mt: dict, energy: bool = False) -> list[dict]:
+    c = [_crit("finite (no NaN/Inf written)", mt["finite"], "True", mt["finite"], "{}"),
+         _crit("wall penetrations", mt["penetrations"], "0", mt["penetrations"] == 0, "{}")]
+    if math.isfinite(mt["mass_rel_error"]):
+        c.append(_crit("|M/M0 - 1|", mt["mass_rel_error"], f"<= {MASS_BOUND:g}",
+                       mt["mass_rel_error"] <= MASS_BOUND and mt["fluid_count_constant"], "{:.1e}"))
+    c.append(_crit("density p99 |rho/rho0-1|", mt["density_p99_max"], f"<= {DENSITY_BOUND:.0%}",
+                   mt["density_p99_max"] <= DENSITY_BOUND, "{:.2%}"))
+    if energy:
+        c.append(_crit("energy growth / (M g H)", mt["energy_growth"], f"<= {ENERGY_BOUND:g}",
+                       mt["energy_growth"] <= ENERGY_BOUND, "{:.2e}"))
+    return c
+
+
+def evaluate(case: Case, results: list[dict]) -> dict:
+    """Metrics, criteria and a verdict (PASS, FAIL, SKIP) for one case."""
+    row = {"case": case.name, "setup": case.what, "criteria": [], "metrics": {}, "note": ""}
+    if case.skip:
+        return row | {"verdict": "SKIP", "note": case.skip}
+    scenes = [s.resolved() for s in case.specs]
+    r, scene = results[0], scenes[0]
+    if case.kind == "foam":
+        v = r.get("volume_max_abs_drift")
+        c = [_crit("interFoam completed", r["status"], "ok", r["status"] == "ok", "{}"),
+             _crit("max |V/V0 - 1|", v, f"<= {VOLUME_BOUND:.1%}", v is not None and v <= VOLUME_BOUND, "{:.2e}")]
+        row["metrics"] = {"cells": r.get("size"), "steps": r.get("steps"), "volume_max_abs_drift": v}
+        return row | {"criteria": c, "verdict": "PASS" if all(x["pass"] for x in c) else "FAIL",
+                      "note": (r.get("diagnosis") or {}).get("message", "")[:300]}
+    mt = sph_metrics(r, scene)
+    row["metrics"] = {k: v for k, v in mt.items() if k != "series"}
+    row["series"] = mt["series"]
+    row["status"] = r["status"]
+    diag = (r.get("diagnosis") or {}).get("message", "")
+    if case.kind in ("dt", "coarse"):
+        clean = all(x["pass"] for x in _generic(mt))
+        stopped = r["status"] == "unstable" and bool(diag) and mt["finite"]
+        c = [_crit("completed clean, or stopped with a diagnosis and finite files",
+                   "stopped" if r["status"] == "unstable" else ("clean" if clean else "completed with faults"),
+                   "clean | stopped", clean or stopped, "{}"),
+             _crit("finite (no NaN/Inf written)", mt["finite"], "True", mt["finite"], "{}")]
+        if case.kind == "dt" and case.extra["factor"] > 1:
+            warned = any("exceeds" in w for w in r.get("warnings", []))
+            c.append(_crit("warned before the run (dt above the limit)", warned, "True", warned, "{}"))
+        if case.kind == "dt" and case.extra["factor"] == 1:
+            c = _generic(mt)      # at the limit the run must simply be good
+        row["note"] = diag or ("; ".join(r.get("warnings", []))[:200])
+    elif case.kind == "lowc0":
+        warned = any("compressibility" in w for w in r.get("warnings", []))
+        mach = mt["max_speed"] / mt["c0"]
+        c = [_crit("warned as a compressibility error", warned, "True", warned, "{}"),
+             _crit("observed Mach max|v|/c0 (> 0.1: flow too fast for c0)", mach, "> 0.1 (expected)", mach > 0.1, "{:.2f}"),
+             _crit("finite (no NaN/Inf written)", mt["finite"], "True", mt["finite"], "{}")]
+        row["note"] = (diag + " " if diag else "") + "; ".join(w for w in r.get("warnings", []) if "compress" in w)
+    elif case.kind == "repulsive":
+        nw = [near_wall(x, s) for x, s in zip(results, scenes)]
+        mt2 = [sph_metrics(x, s) for x, s in zip(results, scenes)]
+        hi, lo = nw
+        row["metrics"] = {"n1=12,n2=4": {**hi, "status": results[0]["status"], "t_end": results[0]["t_end"],
+                                        "penetrations_raster": mt2[0]["penetrations"]},
+                          "n1=4,n2=2": {**lo, "status": results[1]["status"], "t_end": results[1]["t_end"],
+                                       "penetrations_raster": mt2[1]["penetrations"]}}
+        row["series"] = mt2[1]["series"]
+        worse = [hi["bed_disorder"] > lo["bed_disorder"],
+                 hi["near_wall_or_beyond"] + mt2[0]["penetrations"] > lo["near_wall_or_beyond"] + mt2[1]["penetrations"],
+                 hi["bed_pressure_noise"] > lo["bed_pressure_noise"]]
+        unstable = results[0]["status"] == "unstable" and results[1]["status"] == "ok"
+        claim = unstable or sum(worse) >= 2
+        c = [_crit("paper's claim: n1=12,n2=4 worse in >= 2 of disorder, penetration, pressure noise "
+                   "(or unstable)", f"{sum(worse)}/3 worse" + (", 12/4 unstable" if unstable else ""),
+                   ">= 2/3", claim, "{}"),
+             _crit("n1=4,n2=2 finite", mt2[1]["finite"], "True", mt2[1]["finite"], "{}"),
+             _crit("n1=4,n2=2 |M/M0 - 1|", mt2[1]["mass_rel_error"], f"<= {MASS_BOUND:g}",
+                   mt2[1]["mass_rel_error"] <= MASS_BOUND, "{:.1e}")]
+        row["note"] = (f"bed disorder std(y)/dx {hi['bed_disorder']:.3f} vs {lo['bed_disorder']:.3f}; "
+                       f"near-wall/beyond {hi['near_wall_or_beyond']} vs {lo['near_wall_or_beyond']}; "
+                       f"bed pressure noise {hi['bed_pressure_noise']:.4f} vs {lo['bed_pressure_noise']:.4f} rho0 g H")
+    else:
+        c = _generic(mt, energy=case.extra.get("energy", False))
+        if r["status"] != "ok":
+            c.append(_crit("run completed", r["status"], "ok", False, "{}"))
+        if case.extra.get("jet"):
+            row["note"] = f"max fluid speed {mt['max_speed']:.2f} m/s (the gate jet ~15 m/s)"
+        else:
+            row["note"] = f"peak |rho/rho0-1| {mt['density_peak']:.1%} (any particle); " + diag
+    return row | {"criteria": c, "verdict": "PASS" if all(x["pass"] for x in c) else "FAIL"}
+
+
+# ----------------------------------------------------------------------------------------------
+COLS = [("case", "case", "{}"), ("setup", "set-up", "{}"), ("checks", "criteria (value vs bound)", "{}"),
+        ("verdict", "verdict", "{}"), ("note", "note", "{}")]
+
+
+def _checks(row: dict) -> str:
+    parts = []
+    for c in row.get("criteria", []):
+        v = c["value"]
+        try:
+            vs = c["fmt"].format(v) if v is not None else "-"
+        except (ValueError, TypeError):
+            vs = str(v)
+        parts.append(f"{c['criterion']}: {vs} ({c['bound']}) {'ok' if c['pass'] else 'FAIL'}")
+    return "; ".join(parts)
+
+
+def figures(out: Path, rows: list[dict]) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    files = []
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    for r in rows:
+        s = r.get("series")
+        if not s:
+            continue
+        if r["case"].startswith("hydrostatic"):
+            a.plot(s["t"], np.array(s["E"]) - s["E"][0], label=r["case"])
+        b.plot(s["t"], s["p99"], label=r["case"])
+    a.axhline(ENERGY_BOUND, color="r", ls="--", lw=0.8, label="bound")
+    a.set(xlabel="t [s]", ylabel="(E - E0) / (M g H)", title="hydrostatic tank: mechanical energy")
+    b.axhline(DENSITY_BOUND, color="r", ls="--", lw=0.8, label="bound 3 %")
+    b.set(xlabel="t [s]", ylabel="99th percentile |rho/rho0 - 1|", title="density deviation", yscale="log")
+    a.legend(fontsize=7)
+    b.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "stability_series.png", dpi=120)
+    plt.close(fig)
+    files.append("stability_series.png")
+    rep = next((r for r in rows if r["case"].startswith("repulsive") and r.get("verdict") != "SKIP"), None)
+    if rep:
+        keys = ["bed_disorder", "near_wall_or_beyond", "bed_pressure_noise"]
+        fig, axs = plt.subplots(1, 3, figsize=(11, 3.5))
+        for ax, k in zip(axs, keys):
+            vals = [rep["metrics"][n][k] for n in ("n1=12,n2=4", "n1=4,n2=2")]
+            ax.bar(["n1=12, n2=4", "n1=4, n2=2"], vals, color=["C3", "C0"])
+            ax.set_title(k.replace("_", " "))
+        fig.suptitle("repulsive wall exponents (dam break, paper preset)")
+        fig.tight_layout()
+        fig.savefig(out / "repulsive_wall.png", dpi=120)
+        plt.close(fig)
+        files.append("repulsive_wall.png")
+    return files
+
+
+def run_suite(out: Path, cache: Path, quick: bool = False, scheduler=None, workers: int = 1,
+              quiet: bool = False) -> dict:
+    from scenes.provenance import atomic_folder, code_version, write_json
+    cs = cases(quick)
+    specs = [s for c in cs for s in c.specs]
+    oc = run_all(specs, cache, scheduler=scheduler, workers=workers, quiet=quiet,
+                 desc="stability quick" if quick else "stability")
+    rows, i = [], 0
+    for c in cs:
+        res = oc.results[i:i + len(c.specs)]
+        i += len(c.specs)
+        rows.append(evaluate(c, res))
+    for r in rows:
+        r["checks"] = _checks(r)
+    with atomic_folder(Path(out)) as tmp:
+        with open(tmp / "stability.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["case", "setup", "criterion", "value", "bound", "pass", "verdict"])
+            for r in rows:
+                for c in r.get("criteria") or [{"criterion": "-", "value": "", "bound": "", "pass": ""}]:
+                    w.writerow([r["case"], r["setup"], c["criterion"], c["value"], c["bound"], c["pass"], r["verdict"]])
+        from .cost import markdown
+        files = figures(tmp, rows)
+        md = [f"# Stability suite{' (quick)' if quick else ''}", "", markdown(rows, COLS), "",
+              "Criteria and bounds: docs/studies.md. Figures: " + ", ".join(files), ""]
+        (tmp / "stability.md").write_text("\n".join(md))
+        summary = {"quick": quick, "code_version": code_version(), "computed_runs": oc.computed,
+                   "rows": [{k: v for k, v in r.items() if k != "series"} for r in rows],
+                   "runs": [{"label": r["label"], "folder": r["folder"]} for r in oc.results]}
+        write_json(tmp / "stability.json", summary)
+    summary["rows"] = rows
+    return summary

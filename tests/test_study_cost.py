@@ -1,0 +1,57 @@
+"""`sphvof study cost`: a tiny SPH ladder through Dask, run twice: the second run reuses every
+cached run (0 computed) and gives the same table. About 45 s (three fresh processes compile)."""
+import json
+import os
+
+import pytest
+
+from sphvof.cli import main
+
+TINY = ["study", "cost", "dam_break", "--levels", "3", "--sph-dx", "0.032", "--end-time", "0.1",
+        "--no-options", "--solvers", "sph", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("cost")
+    os.environ.setdefault("NUMBA_NUM_THREADS", "2")
+    args = TINY + ["--cache", str(root / "cache"), "--out", str(root / "study")]
+    assert main(args) == 0
+    first = json.loads((root / "study" / "study.json").read_text())
+    table1 = (root / "study" / "levels.csv").read_text()
+    assert main(args) == 0
+    second = json.loads((root / "study" / "study.json").read_text())
+    return first, second, table1, (root / "study" / "levels.csv").read_text(), root
+
+
+def test_rerun_reuses_every_cached_run(tiny):
+    first, second, t1, t2, _ = tiny
+    assert first["computed_runs"] == 3 and first["total_runs"] == 3
+    assert second["computed_runs"] == 0            # nothing recomputed
+    assert [r["key"] for r in first["runs"]] == [r["key"] for r in second["runs"]]
+    assert t1 == t2
+
+
+def test_levels_record_cost_and_error(tiny):
+    first, _, _, _, root = tiny
+    rows = first["levels"]
+    assert [r["resolution"] for r in rows] == [0.032, 0.016, 0.008]
+    sizes = [r["size"] for r in rows]
+    assert sizes == sorted(sizes) and sizes[2] > 2 * sizes[1]     # halving dx: ~4x particles
+    steps = [r["steps"] for r in rows]
+    assert steps[2] > 1.5 * steps[1]                              # ~2x steps (acoustic dt ~ h)
+    for r in rows:
+        assert r["status"] == "ok"
+        assert 50 < r["peak_rss_mb"] < 4000                       # a Python + numba process
+        assert 0 < r["e_exp"] < 0.5                               # vs Martin & Moyce (height, tau <= 1.6)
+    assert rows[-1]["e_self"] == 0.0
+    assert (root / "study" / "pareto.png").stat().st_size > 10_000
+    assert "| sph | 2 | 8 |" in (root / "study" / "cost.md").read_text()
+
+
+@pytest.mark.parametrize("bad", [["--levels", "2"], ["--solvers", "lbm"], ["--sph-dx", "-1"]])
+def test_bad_input_is_one_message(bad, capsys, tmp_path):
+    args = ["study", "cost", "dam_break", "--cache", str(tmp_path), "--out", str(tmp_path / "o")] + bad
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "allowed" in err and "Traceback" not in err
