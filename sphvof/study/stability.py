@@ -260,7 +260,8 @@ def evaluate(case: Case, results: list[dict]) -> dict:
             warned = any("exceeds" in w for w in r.get("warnings", []))
             c.append(_crit("warned before the run (dt above the limit)", warned, "True", warned, "{}"))
         if case.kind == "dt" and case.extra["factor"] == 1:
-            c = _generic(mt)      # at the limit the run must simply be good
+            # at the limit the run must simply be good
+            c = _generic(mt) + [_crit("run completed", r["status"], "ok", r["status"] == "ok", "{}")]
         row["note"] = diag or ("; ".join(r.get("warnings", []))[:200])
     elif case.kind == "lowc0":
         warned = any("compressibility" in w for w in r.get("warnings", []))
