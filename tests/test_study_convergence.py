@@ -25,6 +25,8 @@ def test_oscillatory_and_degenerate():
     assert o["kind"] == "oscillatory" and o["p"] == pytest.approx(1.0)
     assert observed_order(1.0, 1.0, 1.2)["kind"] == "no change"
     assert math.isnan(observed_order(1.0, math.nan, 1.2)["p"])
+    d = observed_order(1.0, 1.2, 1.25)            # the change grows with refinement: p < 0
+    assert d["p"] < 0 and d["kind"] == "monotone diverging" and math.isnan(d["gci_fine"])
 
 
 def test_slope_order():

@@ -13,7 +13,9 @@ Science and Engineering"; Celik et al. 2008, J. Fluids Eng. 130:078001, doi:10.1
 
 GCI21 is an error band on f1: the converged value lies within f1 (1 +- GCI21) with roughly 95 %
 confidence when the three levels are in the asymptotic range; ``asymptotic`` reports
-GCI32 / (r^p GCI21), which is ~1 there. p is not computed when eps21 = 0 or eps32 = 0.
+GCI32 / (r^p GCI21), which is ~1 there. p is not computed when eps21 = 0 or eps32 = 0; with
+p <= 0 (|eps21| >= |eps32|: the change does not shrink) the kind ends in 'diverging' and no
+f_ext or GCI is given.
 """
 from __future__ import annotations
 
@@ -38,7 +40,9 @@ def observed_order(f1: float, f2: float, f3: float, r: float = 2.0) -> dict:
     p = math.log(abs(ratio)) / math.log(r)
     rp = r ** p
     out.update(p=p, kind="monotone" if ratio > 0 else "oscillatory")
-    if abs(rp - 1) < 1e-12:
+    if p <= 0 or abs(rp - 1) < 1e-12:
+        # the change grows with refinement: not in the asymptotic range, no error band
+        out["kind"] += " diverging" if p < 0 else ""
         return out
     out["f_ext"] = (rp * f1 - f2) / (rp - 1)
     if f1 != 0:

@@ -20,8 +20,8 @@ Every SPH case is checked from what the solver wrote (its VTU frames, ``last_goo
 Cases where the solver is expected to stop (dt far above the stable limit) pass when the run
 either completes with every criterion met or stops with a diagnosis (``SimulationUnstable``:
 status ``unstable``, criterion and message in meta.json) and no non-finite value in its files.
-The VOF case passes when interFoam completes and the water volume stays within 0.5 % of its
-initial value at every step.
+The VOF case passes when interFoam completes and the water volume, counting what left through
+the open top (foam_cases.water_balance), stays within 0.5 % of its initial value at every step.
 """
 from __future__ import annotations
 
@@ -238,12 +238,17 @@ def evaluate(case: Case, results: list[dict]) -> dict:
     scenes = [s.resolved() for s in case.specs]
     r, scene = results[0], scenes[0]
     if case.kind == "foam":
-        v = r.get("volume_max_abs_drift")
+        # conservation: the water in the domain plus what left through the open top
+        v = r.get("volume_max_abs_balance_drift")
         c = [_crit("interFoam completed", r["status"], "ok", r["status"] == "ok", "{}"),
-             _crit("max |V/V0 - 1|", v, f"<= {VOLUME_BOUND:.1%}", v is not None and v <= VOLUME_BOUND, "{:.2e}")]
-        row["metrics"] = {"cells": r.get("size"), "steps": r.get("steps"), "volume_max_abs_drift": v}
-        return row | {"criteria": c, "verdict": "PASS" if all(x["pass"] for x in c) else "FAIL",
-                      "note": (r.get("diagnosis") or {}).get("message", "")[:300]}
+             _crit("max |(V + V_out)/V0 - 1|", v, f"<= {VOLUME_BOUND:.1%}", v is not None and v <= VOLUME_BOUND,
+                   "{:.2e}")]
+        row["metrics"] = {"cells": r.get("size"), "steps": r.get("steps"), "volume_max_abs_balance_drift": v,
+                          "volume_max_abs_drift": r.get("volume_max_abs_drift")}
+        note = (r.get("diagnosis") or {}).get("message", "")[:300]
+        if r.get("volume_max_abs_drift") is not None:
+            note = f"in-domain max |V/V0 - 1| {r['volume_max_abs_drift']:.2%} (splash out of the open top) " + note
+        return row | {"criteria": c, "verdict": "PASS" if all(x["pass"] for x in c) else "FAIL", "note": note}
     mt = sph_metrics(r, scene)
     row["metrics"] = {k: v for k, v in mt.items() if k != "series"}
     row["series"] = mt["series"]
