@@ -12,10 +12,11 @@ Every SPH case is checked from what the solver wrote (its VTU frames, ``last_goo
 - density      the 99th percentile of |rho/rho0 - 1| over the fluid particles, at the worst
                frame, is at most 3 % (weakly compressible SPH aims at ~1 %; the percentile leaves
                out the few particles of a splash or a water-hammer impact, whose peak is reported);
-- energy       (hydrostatic tank) the mechanical energy E = sum m (|v|^2/2 - g.x) never exceeds
-               E(0) by more than 1e-4 M g H (M the water's mass, H its depth): water at rest can
-               only lose energy; the bound allows the elastic exchange of a weakly compressible
-               start (measured ~1e-6 M g H, docs/studies.md).
+- energy       (hydrostatic tank) the total energy E = sum m (|v|^2/2 - g.x + e(rho)), e the
+               Tait fluid's elastic energy per unit mass (zero at rho0), never exceeds E(0) by
+               more than 1e-4 M g H (M the water's mass, H its depth): water at rest can only
+               lose energy (the mechanical part alone trades with the elastic one as the tank
+               settles).
 
 Cases where the solver is expected to stop (dt far above the stable limit) pass when the run
 either completes with every criterion met or stops with a diagnosis (``SimulationUnstable``:
@@ -75,8 +76,11 @@ def cases(quick: bool) -> list[Case]:
     if SLUICE in builtin_names():
         sc = load_scene(SLUICE)
         dxs = sc.numerics.dx * (2 if quick else 1)
-        out.append(Case("sluice gate jet", f"{SLUICE}, dx = {dxs:g} m, {sc.numerics.end_time:g} s",
-                        [_sph(SLUICE, dxs, label="sluice")], "sph", extra={"jet": True}))
+        # quick: the first 4 s (the 15 m/s jet is established by 2 s), at twice the spacing
+        end_s = 4.0 if quick else sc.numerics.end_time
+        out.append(Case("sluice gate jet", f"{SLUICE}, dx = {dxs:g} m, {end_s:g} s",
+                        [_sph(SLUICE, dxs, f"numerics.end_time={end_s}", label="sluice")], "sph",
+                        extra={"jet": True}))
     else:
         out.append(Case("sluice gate jet", f"{SLUICE}", [], "sph",
                         skip=f"scene {SLUICE!r} is not a built-in scene yet (scenes/builtin/{SLUICE}.toml); "
@@ -141,6 +145,8 @@ def sph_metrics(result: dict, scene) -> dict:
     solid, sf = solid_raster(scene, num)
     rho0 = scene.fluid.rho0
     gx, gy = scene.fluid.g
+    gamma = scene.effects.tait_eos.gamma
+    B = rho0 * result["c0"] ** 2 / gamma
     m = result["mass_initial"] / max(result["fluid"], 1)
     finite, pen, counts, p99, peak, E, T, vmax = True, 0, [], [], [], [], [], 0.0
     for d in fr:
@@ -160,7 +166,12 @@ def sph_metrics(result: dict, scene) -> dict:
         v = d["velocity"][fl]
         sp2 = v[:, 0] ** 2 + v[:, 1] ** 2
         vmax = max(vmax, float(np.sqrt(np.nanmax(sp2))) if sp2.size else 0.0)
-        E.append(m * float(np.sum(0.5 * sp2 - gx * x - gy * y)))
+        # total energy: kinetic + potential + the Tait fluid's elastic energy per unit mass
+        # e(rho) = int p / rho^2 drho = B/rho0 [(rho/rho0)^(g-1) / (g-1) + rho0/rho - g/(g-1)]
+        # (zero at rho0): settling under gravity trades potential for elastic energy
+        rr = d["density"][fl] / rho0
+        e_el = B / rho0 * (rr ** (gamma - 1.0) / (gamma - 1.0) + 1.0 / rr - gamma / (gamma - 1.0))
+        E.append(m * float(np.sum(0.5 * sp2 - gx * x - gy * y + e_el)))
         T.append(d["t"])
     closed = not any(o.kind.value in ("inlet", "outlet") for o in scene.geometry.openings)
     mass_err = abs(result["mass_final"] / result["mass_initial"] - 1.0)
