@@ -27,7 +27,10 @@ CELL_OVER_DX = 2.5
 def default_cell(scene: Scene) -> float:
     """Default VOF cell size: 2.5 x the scene's particle spacing (5 mm for the dam break's
     dx = 2 mm). An interface is smeared over 2-3 cells in VOF and over a kernel support
-    (2 h = 2.6 dx) in SPH, so the two resolve a free surface similarly."""
+    (2 h = 2.6 dx) in SPH, so the two resolve a free surface similarly. A scene may name its
+    own: ``numerics.vof_cell`` (the sluice gate: 0.25 m, as its dx)."""
+    if scene.numerics.vof_cell > 0:
+        return scene.numerics.vof_cell
     return CELL_OVER_DX * scene.numerics.dx
 
 
@@ -95,8 +98,12 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
         j = np.clip(np.floor((centres[:, 1] - grid.y0) / grid.hy).astype(int), 0, grid.ny - 1)
         alpha_grid = np.zeros((grid.ny, grid.nx))
         U_grid = np.zeros((grid.ny, grid.nx, 3))
+        region_volumes = {}
         for region in scene.geometry.water:
-            frac = cell_fractions(geo.water_polygon(scene.geometry, region), grid, st.keep)
+            poly = geo.water_polygon(scene.geometry, region)
+            frac = cell_fractions(poly, grid, st.keep)
+            region_volumes[region.name] = {"exact": geo.polygon_area(poly) * dz,
+                                           "mesh": float(frac.sum()) * grid.hx * grid.hy * dz}
             alpha_grid += frac
             U_grid[..., 0] += frac * region.velocity[0]
             U_grid[..., 1] += frac * region.velocity[1]
@@ -119,6 +126,15 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
                 continue   # already written
             write_foam_file(tmp / rel, data, field=rel in FIELD_FILES, class_=CLASSES.get(rel))
         (tmp / "case.foam").write_text("")
+        zones = {}
+        if "system/topoSetDict" in files:
+            v1912.tool(tmp, "topoSet", log="log.topoSet")
+            zones = {k: n for k, n in meshing.cell_zone_sizes(tmp).items()
+                     if k.startswith(dicts.CALM_ZONE)}
+            want = [z["name"] for z in dicts.calm_reach_zones(scene, grid)]
+            if sorted(zones) != sorted(want) or not all(zones.values()):
+                raise FoamError(f"topoSet made the cellZones {zones} for the calm reach; expected "
+                                f"non-empty zones {want} (see log.topoSet in the case)")
 
         exact_area = sum(geo.polygon_area(geo.water_polygon(scene.geometry, w)) for w in scene.geometry.water)
         water_mesh = float(np.sum(alpha * volumes))
@@ -133,6 +149,8 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
             "water_volume_mesh": water_mesh,
             "water_volume_error": water_mesh / (exact_area * dz) - 1.0,
             "inlet_levels": inlet_levels,
+            "water_regions": region_volumes,   # per region: exact vs on the mesh [m^3]
+            "cell_zones": zones,
             "openfoam": v1912.version(), "code_version": code_version(),
         }
         write_json(tmp / "sphvof.json", info)

@@ -178,6 +178,11 @@ def function_objects(scene: Scene, grid: Grid, dz: float, open_patches: tuple[st
             sets[front_set_name(fr.name, k)] = {
                 "type": v1912.LINE_SET_TYPE, "axis": "x", "start": [float(grid.xc[0]), float(y), z],
                 "end": [float(grid.xc[-1]), float(y), z], "nPoints": int(grid.nx)}
+    if o.sections:
+        fos[SECTIONS_FO] = {"type": "sets", "libs": v1912.SAMPLING_LIBS,
+                            "interpolationScheme": "cell", "setFormat": v1912.SET_WRITE_FORMAT,
+                            "fields": ["alpha.water", "U"],
+                            "sets": section_sets(scene, grid, dz), **every}
     if sets:
         fos["lines"] = {"type": "sets", "libs": v1912.SAMPLING_LIBS,
                         "interpolationScheme": "cell", "setFormat": v1912.SET_WRITE_FORMAT,
@@ -190,6 +195,45 @@ def function_objects(scene: Scene, grid: Grid, dz: float, open_patches: tuple[st
                          "probeLocations": [[p.point[0], p.point[1], z] for p in o.probes],
                          **every}
     return fos
+
+
+SECTIONS_FO = "sections"
+
+
+def section_columns(sec, grid: Grid) -> list[tuple[str, float, float]]:
+    """The cell-centre columns a section x = sec.x is read from: (suffix, x of the column,
+    weight). x between two column centres: both, weighted linearly (on a cell face, the mean:
+    the face value); where one column has no cell at a height (a solid), the point lies on a
+    wall and counts as phi = 0 (:func:`foam_cases.sections.combine`)."""
+    xc = grid.xc
+    f = (sec.x - xc[0]) / grid.hx
+    il = int(np.clip(np.floor(f + 1e-9), 0, grid.nx - 1))
+    frac = float(np.clip(f - il, 0.0, 1.0))
+    if frac < 1e-9 or il == grid.nx - 1:
+        return [("C", float(xc[il]), 1.0)]
+    return [("L", float(xc[il]), 1.0 - frac), ("R", float(xc[il + 1]), frac)]
+
+
+def section_sets(scene: Scene, grid: Grid, dz: float) -> list:
+    """(name, dict) line sets through the cell centres of each section's columns, over the
+    section's height (default: the domain's)."""
+    y_top = grid.y0 + grid.ny * grid.hy
+    out = []
+    for sec in scene.outputs.sections:
+        ys = _rows_in(grid.yc, grid.y0 if sec.y_min is None else sec.y_min,
+                      y_top if sec.y_max is None else sec.y_max)
+        if len(ys) == 0:
+            continue
+        for suffix, x, _w in section_columns(sec, grid):
+            out.append((section_column_set(sec.name, suffix), {
+                "type": v1912.LINE_SET_TYPE, "axis": "y", "start": [x, float(ys[0]), 0.5 * dz],
+                "end": [x, float(ys[-1]), 0.5 * dz], "nPoints": int(len(ys))}))
+    return out
+
+
+def section_column_set(name: str, suffix: str) -> str:
+    from .staircase import patch_name
+    return f"sec_{patch_name(name)}_{suffix}"
 
 
 def outflow_name(patch: str) -> str:
@@ -284,5 +328,97 @@ def case_files(scene: Scene, grid: Grid, dz: float, cell: float, kinds: dict, al
         "0/alpha.water": field_alpha(alpha, bcs),
         "0/U": field_U(U, bcs),
         "0/p_rgh": field_p_rgh(bcs),
+        **calm_reach_files(scene, grid, dz),
     }
 
+
+def calm_reach_files(scene: Scene, grid: Grid, dz: float) -> dict[str, dict]:
+    """system/topoSetDict and constant/fvOptions of the calm reach; none without the effect."""
+    zones = calm_reach_zones(scene, grid)
+    if not zones:
+        return {}
+    return {"system/topoSetDict": topo_set_dict(zones, grid, dz),
+            "constant/fvOptions": fv_options(scene, zones)}
+
+
+
+# ----------------------------------------------------------------------------------------------
+# the calm reach (effect `calm_reach`): cellZones and semi-implicit momentum sources
+# ----------------------------------------------------------------------------------------------
+CALM_ZONE = "calmReach"
+
+
+def calm_reach_zones(scene: Scene, grid: Grid) -> list[dict]:
+    """The calm reach as cellZones of whole cell columns: {'name', 'x0', 'x1', 'weight'} with
+    the ramp s(x) = min(1, (x - x_start) / ramp) at each column's centre (one zone per column on
+    the ramp, one zone for the rest, weight 1). Columns whose centre lies in [x_start, x_end].
+    Empty without the `calm_reach` effect."""
+    c = scene.effects.calm_reach
+    if c is None:
+        return []
+    xc = grid.xc
+    cols = np.nonzero((xc >= c.x_start - 1e-9) & (xc <= c.x_end + 1e-9))[0]
+    zones: list[dict] = []
+    for i in cols:
+        w = 1.0 if c.ramp <= 0 else min(1.0, max(0.0, (xc[i] - c.x_start) / c.ramp))
+        x0, x1 = grid.x0 + i * grid.hx, grid.x0 + (i + 1) * grid.hx
+        if zones and abs(zones[-1]["weight"] - w) < 1e-12 and abs(zones[-1]["x1"] - x0) < 1e-9:
+            zones[-1]["x1"] = float(x1)
+        else:
+            zones.append({"weight": float(w), "x0": float(x0), "x1": float(x1)})
+    for k, z in enumerate(zones):
+        z["name"] = f"{CALM_ZONE}{k}"
+    return zones
+
+
+def topo_set_dict(zones: list[dict], grid: Grid, dz: float) -> dict:
+    """topoSet actions: a cellSet per zone from a box over the whole height, then the cellZone
+    of that set (``cellZoneSet`` / ``setToCellZone``, both in v1912)."""
+    y0, y1 = grid.y0 - grid.hy, grid.y0 + (grid.ny + 1) * grid.hy
+    actions = []
+    for z in zones:
+        actions.append({"name": z["name"], "type": "cellSet", "action": "new",
+                        "source": "boxToCell",
+                        "box": ([z["x0"], y0, -dz], [z["x1"], y1, 2 * dz])})
+        actions.append({"name": z["name"], "type": "cellZoneSet", "action": "new",
+                        "source": "setToCellZone", "set": z["name"]})
+    return {"actions": actions}
+
+
+def fv_options(scene: Scene, zones: list[dict]) -> dict:
+    """The calm reach as an implicit Darcy resistance (``explicitPorositySource``,
+    ``DarcyForchheimer``, f = 0) in each zone: per unit volume S = -mu d U, with
+
+        d = s / (tau nu_w)        [1/m^2]
+
+    so water (mu = rho_w nu_w) obeys dU/dt = -(s / tau) U: the SPH effect's rate s / tau, the
+    velocity relaxing towards 0 instead of towards v_max (v1912 has no velocity-dependent
+    coefficient without a coded, compiled source). For flow much faster than v_max (the jet and
+    the bores that reach the zone) the two agree; water slower than v_max is damped further in
+    VOF, left alone in SPH. The resistance is added to the matrix diagonal (implicit, stable at
+    any dt) and uses interFoam's mixture rho and nu, so the air (nu_a = 15 nu_w) and interface
+    cells are damped faster than the water. (A vectorSemiImplicitSource relaxing U towards
+    (v_max, 0, 0) was tried first: its sink is applied explicitly on the right-hand side and,
+    carrying rho_w for the light air, blew the air up to 1000 m/s.) Docs: docs/foam.md,
+    "The calm reach"."""
+    c = scene.effects.calm_reach
+    if c is None or not zones:
+        return {}
+    out = {}
+    for z in zones:
+        d = z["weight"] / (c.relaxation_time * scene.fluid.nu)     # 1/m^2
+        if d <= 0:
+            continue
+        out[z["name"]] = {
+            "type": "explicitPorositySource", "active": True,
+            "explicitPorositySourceCoeffs": {
+                "selectionMode": "cellZone", "cellZone": z["name"],
+                "type": "DarcyForchheimer",
+                "DarcyForchheimerCoeffs": {
+                    "d": [d, d, d], "f": [0.0, 0.0, 0.0],
+                    "coordinateSystem": {"origin": [0.0, 0.0, 0.0],
+                                         "e1": [1.0, 0.0, 0.0], "e2": [0.0, 1.0, 0.0]},
+                },
+            },
+        }
+    return out

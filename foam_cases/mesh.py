@@ -210,3 +210,25 @@ def read_mesh_boxes(case: Path):
         s, n = int(d["startFace"]), int(d["nFaces"])
         patches[name] = (fp[s:s + n].mean(axis=1), owner[s:s + n])
     return centres, volumes, patches
+
+
+RE_ZONE = re.compile(r"(\w+)\s*\{\s*type\s+cellZone;\s*cellLabels\s+List<label>\s*(\d+)?\s*"
+                     r"(\{|\()")
+
+
+def cell_zone_sizes(case: Path) -> dict[str, int]:
+    """{zone: number of cells} from the header of each zone in constant/polyMesh/cellZones ({}
+    when there is none). Read with a regular expression: foamlib parses the label lists one token
+    at a time (minutes for a 50k-cell zone)."""
+    path = Path(case) / "constant" / "polyMesh" / "cellZones"
+    if not path.exists():
+        return {}
+    text = path.read_text()
+    out = {}
+    for m in RE_ZONE.finditer(text):
+        if m.group(2) is not None:
+            out[m.group(1)] = int(m.group(2))
+        else:   # short lists are written inline: List<label> (a b c)
+            end = text.index(")", m.end())
+            out[m.group(1)] = len(text[m.end():end].split())
+    return out

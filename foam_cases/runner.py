@@ -212,6 +212,12 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
         meta["water_volume"] = water_balance(case)
     except (OSError, ValueError, IndexError):
         meta["water_volume"] = None
+    if scene is not None:
+        from .sections import write_outputs
+        try:
+            meta["outputs"] = write_outputs(case, scene)
+        except (OSError, ValueError, IndexError, FoamError) as exc:
+            meta["outputs"] = {"error": str(exc)}
     write_json(case / "meta.json", meta)
     return meta
 

@@ -280,7 +280,10 @@ def _label_edges(st: Staircase, scene: Scene) -> None:
         op = _opening_at(scene, p, 0.5 * h)
         if op is not None:
             name = patch_name(op.name)
-            kinds[name] = op.kind.value
+            # an outlet opening is an outflow patch only when the scene names the `outlet`
+            # effect (as in SPH, where the effect removes what crosses it); else it is closed
+            closed = op.kind is OpeningKind.outlet and scene.effects.outlet is None
+            kinds[name] = "wall" if closed else op.kind.value
             return name
         best, name = 0.75 * h, DOMAIN_PATCH
         for w, line in zip(walls, lines):

@@ -347,6 +347,8 @@ class Numerics:
     end_time: float = spec("s", 0.0, None, lo_open=True, default=1.0)
     max_density_deviation: float = spec("-", 0.0, 1.0, lo_open=True, default=0.1,
                                         doc="stop when |rho/rho0 - 1| exceeds this anywhere")
+    vof_cell: float = spec("m", 0.0, None, default=0.0,
+                           doc="VOF (interFoam) cell size; 0: 2.5 dx (foam_cases.default_cell)")
     checkpoint_interval: float = spec("s", 0.0, None, default=0.0,
                                       doc="write a restart state every interval of simulated "
                                           "time (0: never); `sphvof run --resume` continues from it")

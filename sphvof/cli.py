@@ -74,7 +74,7 @@ def cmd_run(args) -> int:
         import foam_cases
         meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
         _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
-                   f"{meta.get('wall_seconds', 0):.1f} s wall -> {out}")
+                   f"{meta.get('wall_time_s', 0):.1f} s wall -> {out}")
         return 0
     from sph.output import run_sph
     meta = run_sph(scene, out, quiet=args.quiet)
@@ -109,7 +109,7 @@ def cmd_foam_run(args) -> int:
         out = Path(args.out) if args.out else _default_out(scene, "foam")
         meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
     _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
-               f"{meta.get('wall_seconds', 0):.1f} s wall -> {out}")
+               f"{meta.get('wall_time_s', 0):.1f} s wall -> {out}")
     return 0
 
 

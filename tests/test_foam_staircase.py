@@ -59,6 +59,7 @@ SLOPED_TOML = textwrap.dedent(f"""
     [effects.continuity_density]
     [effects.gravity]
     [effects.dynamic_boundary]
+    [effects.outlet]
     [numerics]
     dx = 0.008
     end_time = 0.05
