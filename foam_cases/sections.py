@@ -6,7 +6,8 @@ the one or two cell columns a section x = const lies between (cell values, no in
 y). At each row the section's value is the linear interpolation in x between the two columns (on
 a cell face, as all of the sluice gate's sections are, the mean of the two: the face value);
 where one column has no cell at that height the point lies on a wall face (the baffle's plate,
-the gate's skin plate, the bed) and counts as phi = 0, as SPH's phi is 0 on a wall. Then, with phi = alpha.water and u = U_x on rows dy apart, the
+the gate's skin plate, the bed) and counts as phi = 0, as SPH's phi is 0 on a wall; alpha below 1e-6 counts as 0
+(``ALPHA_DRY``). Then, with phi = alpha.water and u = U_x on rows dy apart, the
 quantities of ``sph/sampling.py`` and ``compare/quantities.py``:
 
     wetted depth d = sum phi dy,   unit discharge q = sum phi u dy,
@@ -31,6 +32,9 @@ from .errors import FoamError
 from .staircase import make_grid
 
 SECTION_COLUMNS = ["t", "section", "x", "depth", "mean_u", "max_u", "q"]
+ALPHA_DRY = 1e-6   # alpha below this counts as 0: SPH's compact kernel gives phi = 0 exactly
+                   # away from water, VOF's alpha decays to round-off (1e-97 at a dry section
+                   # gave a meaningless mean_u = q / d of 0.4 m/s)
 
 
 def section_quantities(phi: np.ndarray, u: np.ndarray, dy: float) -> dict[str, float]:
@@ -128,6 +132,7 @@ def section_series(case: Path, scene) -> list[tuple]:
                 cols = [(w, _column_rows(src, section_column_set(sec.name, sfx), grid))
                         for sfx, _x, w in section_columns(sec, grid)]
             _rows, phi, u = combine(cols)
+            phi = np.where(phi < ALPHA_DRY, 0.0, phi)
             q = section_quantities(phi, u, grid.hy)
             rows.append((t, sec.name, float(sec.x), q["depth"], q["mean_u"], q["max_u"], q["q"]))
     return rows

@@ -43,7 +43,12 @@ def test_control_dict(scene, grid):
     assert c["adjustTimeStep"] is True and c["maxCo"] == 1.0 and c["maxAlphaCo"] == 1.0
     assert 0 < c["deltaT"] < 1e-3
     fos = c["functions"]
-    assert set(fos) == {"waterVolume", "waterOutflow_atmosphere", "lines", "probes"}
+    assert set(fos) == {"waterVolume", "waterOutflow_atmosphere", "lines", "sections", "probes"}
+    # sections.csv: the column x = 0.004 lies between two cell-centre columns
+    secs = dict(fos["sections"]["sets"])
+    xs = [v["start"][0] for k, v in secs.items() if k.startswith("sec_column_")]
+    assert len(xs) == 2 and xs[0] < 0.004 < xs[1] and xs[1] - xs[0] == pytest.approx(grid.hx)
+    assert fos["sections"]["fields"] == ["alpha.water", "U"]
     assert fos["waterVolume"]["operation"] == "volIntegrate"
     assert fos["waterOutflow_atmosphere"]["weightField"] == "alpha.water"
     sets = dict(fos["lines"]["sets"])

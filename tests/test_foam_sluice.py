@@ -164,8 +164,9 @@ def test_coarse_run_passes_water_through_hole_and_gate(scene, coarse):
     for sec in ("x61", "x65"):
         q = value_at(rows, sec, 1.0, "q")
         assert 13.0 < q < 48.0, (sec, q)
-    # the flow has not reached the basin's end in 1 s
-    assert value_at(rows, "x105", 1.0, "depth") < 0.01
+    # the flow has not reached the basin's end in 1 s: dry, so no mean velocity either
+    assert value_at(rows, "x105", 1.0, "depth") == 0.0
+    assert value_at(rows, "x105", 1.0, "mean_u") == 0.0
     bal = meta["water_volume"]
     assert abs(bal["max_abs_balance_drift"]) < 0.005     # issue 3: within 0.5 %
     assert meta["outputs"]["outflow_by_patch"]["outflow"] == pytest.approx(0.0, abs=1e-6)
