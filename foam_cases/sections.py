@@ -14,7 +14,8 @@ quantities of ``sph/sampling.py`` and ``compare/quantities.py``:
     section-mean velocity q / d (0 where d = 0),   max velocity = max u over rows with phi >= 1/2.
 
 ``sections.csv`` has the SPH run's columns (t, section, x, depth, mean_u, max_u, q), so the
-comparison reads both alike. ``water_balance.csv`` holds, every step, the water in the domain
+comparison reads both alike; so has ``volumes.csv`` (t, volume, outflow, inflow per unit width,
+plus ``atmosphere``). ``water_balance.csv`` holds, every step, the water in the domain
 (volIntegrate of alpha.water), the water that has left through each open patch (the time integral
 of sum alpha.water phi over the patch) and the balance (V + out) / V(0) - 1 [m^3, per the mesh's
 one-cell depth dz; divide by dz for m^2 per unit width as SPH counts it].
@@ -195,6 +196,41 @@ def write_balance(case: Path, out: Path | None = None) -> Path:
     return path
 
 
+def write_volumes(case: Path, scene, out: Path | None = None) -> Path:
+    """``volumes.csv`` in the SPH run's columns (t, volume, outflow, inflow) per unit width
+    [m^2] = m^3 / dz, every ``outputs.sample_interval``: the water in the domain, the water that
+    left through outlet patches and that came in through inlet patches (cumulative), plus a
+    column ``atmosphere`` (water that left over the top, which SPH does not count)."""
+    from .case import case_info
+    from .reader import water_volume
+    info = case_info(case)
+    dz = float(info["dz"])
+    kinds = info.get("patches", {})
+    t, vol = water_volume(case)
+    outs = patch_outflows(case)
+
+    def cum(kind):
+        tot = np.zeros_like(t)
+        for name, (tp, c) in outs.items():
+            if kinds.get(name) == kind:
+                tot += np.interp(t, tp, c)
+        return tot
+
+    outflow, inflow, top = cum("outlet"), 0.0 - cum("inlet"), cum("atmosphere")
+    step = scene.outputs.sample_interval
+    ts = np.arange(0.0, t[-1] + 1e-9, step)
+    rows = []
+    for tk in ts:
+        if tk <= t[0]:
+            vals = (vol[0], 0.0, 0.0, 0.0) if tk == 0.0 else (vol[0], outflow[0], inflow[0], top[0])
+        else:
+            vals = tuple(np.interp(tk, t, a) for a in (vol, outflow, inflow, top))
+        rows.append((float(round(tk, 9)),) + tuple(float(v) / dz for v in vals))
+    path = Path(out or case) / "volumes.csv"
+    _csv(path, ["t", "volume", "outflow", "inflow", "atmosphere"], rows)
+    return path
+
+
 def write_outputs(case: Path, scene) -> dict:
     """sections.csv and water_balance.csv in the case; returns their paths and a summary."""
     res = {}
@@ -202,6 +238,7 @@ def write_outputs(case: Path, scene) -> dict:
         res["sections"] = str(write_sections(case, scene))
     try:
         res["water_balance_csv"] = str(write_balance(case))
+        res["volumes_csv"] = str(write_volumes(case, scene))
         res["outflow_by_patch"] = {n: float(c[-1]) for n, (_t, c) in patch_outflows(case).items()}
     except FileNotFoundError:
         pass

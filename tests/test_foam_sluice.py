@@ -167,6 +167,11 @@ def test_coarse_run_passes_water_through_hole_and_gate(scene, coarse):
     # the flow has not reached the basin's end in 1 s: dry, so no mean velocity either
     assert value_at(rows, "x105", 1.0, "depth") == 0.0
     assert value_at(rows, "x105", 1.0, "mean_u") == 0.0
+    # volumes.csv in the SPH run's columns, per unit width (m^3 / dz, dz = 1 m here)
+    vol = np.genfromtxt(case / "volumes.csv", delimiter=",", names=True)
+    assert vol.dtype.names == ("t", "volume", "outflow", "inflow", "atmosphere")
+    assert vol["t"][-1] == pytest.approx(1.0) and np.allclose(np.diff(vol["t"]), 0.05)
+    assert vol["volume"][0] == pytest.approx(meta["water_volume"]["initial"])
     bal = meta["water_volume"]
     assert abs(bal["max_abs_balance_drift"]) < 0.005     # issue 3: within 0.5 %
     assert meta["outputs"]["outflow_by_patch"]["outflow"] == pytest.approx(0.0, abs=1e-6)
