@@ -84,7 +84,7 @@ def test_calm_reach_and_outlet_only_when_named(scene):
 
 def test_section_columns_on_faces_and_centres(scene):
     grid = make_grid(scene, 0.25)
-    sec = scene.outputs.sections[2]                   # x = 65 m: a cell face
+    sec = next(s for s in scene.outputs.sections if s.name == "x65")   # a cell face
     cols = dicts.section_columns(sec, grid)
     assert [(s, x, w) for s, x, w in cols] == [("L", 64.875, 0.5), ("R", 65.125, 0.5)]
     on_centre = dataclasses.replace(sec, x=65.125)
