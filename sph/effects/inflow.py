@@ -4,7 +4,8 @@ The inlet opening (a vertical side of the domain box, from the bed up) is closed
 particles (:func:`inlet_closures`), and the zone of width ``zone_width`` beside it is a reservoir
 of unlimited supply: at every event (sampling time) every site of the zone's lattice below
 ``level`` (columns dx apart from the opening, rows dx apart from the bed; the free surface of such
-a lattice lies dx/2 above its top row) with no particle within 0.9 dx gets one, moving at the
+a lattice lies dx/2 above its top row) is refilled: the zone's deficit of particles against its
+sites is made up at the emptiest sites (none closer than 0.9 dx to a particle), moving at the
 zone's mean horizontal velocity. The added volume is counted (``Simulation.inflow_volume``), so mass
 bookkeeping stays exact. Between events the level falls by at most the drawdown of one sampling
 interval (about q dt_sample / zone_width: 0.4 m for q = 16 m^2/s, 0.05 s and 2 m), so the head is
@@ -60,15 +61,22 @@ def constant_head_inflow(params) -> Effect:
             X, Y = np.meshgrid(cols, rows)
             state["sites"] = np.column_stack([X.ravel(), Y.ravel()])
         sites = state["sites"]
-        # every site with no particle within 0.9 dx gets one: the zone stays full to the level
-        # whatever the flow does in it (holes, a film on the closure wall), and a new particle
-        # never overlaps one already there (an overlap is a density spike)
+        # the zone holds as many particles below the level as its lattice has sites: the deficit
+        # is refilled at the emptiest sites (largest distance to any particle, at least 0.9 dx),
+        # wherever the flow opened them (holes, a film on the closure wall); counting first keeps
+        # a disordered zone, whose spacing fluctuates about dx, from being over-packed
         from scipy.spatial import cKDTree
-        d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(sites)
-        empty = d >= 0.9 * dx
-        if not empty.any():
+        half = (cols.max() - cols.min()) / 2 + dx / 2
+        in_zone = (sim.kind == FLUID) & (np.abs(sim.x - cols.mean()) <= half) & (sim.y < level)
+        deficit = len(sites) - int(in_zone.sum())
+        if deficit <= 0:
             return
-        pts = sites[empty]
+        d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(sites)
+        order = np.argsort(-d)
+        pick = order[d[order] >= 0.9 * dx][:deficit]
+        if len(pick) == 0:
+            return
+        pts = sites[pick]
         # new water moves on with the zone's mean horizontal speed: supply, not water at rest
         # that the flow must first accelerate (that would need a mound above the level)
         fl = (sim.kind == FLUID) & (np.abs(sim.x - cols.mean()) <= (cols.max() - cols.min()) / 2 + dx / 2)
