@@ -298,12 +298,13 @@ def history_figures(series: dict[str, dict], out: Path) -> list[Path]:
 # ----------------------------------------------------------------------------------------------
 # one run's hydraulics report
 # ----------------------------------------------------------------------------------------------
-def analyse(run_path: Path) -> dict:
-    """Every check of the sluice issue that one run answers (module docstring)."""
+def analyse(run, sections: dict | None = None) -> dict:
+    """Every check of the sluice issue that one run (a folder or an opened run) answers (module
+    docstring); ``sections``: its read_sections, when the caller has them already."""
     from .results import open_run
-    run = open_run(Path(run_path))
+    run = open_run(run)
     scene = run.scene
-    sec = read_sections(run.path)
+    sec = sections if sections is not None else read_sections(run.path)
     res = {"solver": run.source, "run": str(run.path), "jet": jet_summary(sec, scene),
            "paper_points": paper_points(sec),
            "layout": scene.geometry.baffles[0].layout.value if scene.geometry.baffles else None}
@@ -336,13 +337,14 @@ def run_report(run_path: Path, say=print) -> dict:
 
     from .results import open_run
     run_path = Path(run_path)
-    res = analyse(run_path)
     run = open_run(run_path)
+    sec = read_sections(run_path)
+    res = analyse(run, sec)
     tmp = Path(tempfile.mkdtemp(prefix=".figures.tmp-", dir=run_path))
     try:
         field_figures(run, tmp)
         vector_figure(run, tmp)
-        history_figures({run.source: read_sections(run_path)}, tmp)
+        history_figures({run.source: sec}, tmp)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -373,8 +375,8 @@ def run_report(run_path: Path, say=print) -> dict:
 def compare_runs(sph_path: Path, foam_path: Path, figures: Path, window=(3.0, 8.0)) -> dict:
     """Both runs' hydraulics side by side, the x = 65 m section-mean velocity check (SPH and VOF
     within 10 % in the quasi-steady window), and the histories of both in one figure each."""
-    a, b = analyse(sph_path), analyse(foam_path)
     sa, sb = read_sections(sph_path), read_sections(foam_path)
+    a, b = analyse(sph_path, sa), analyse(foam_path, sb)
     ua = window_mean(sa["x65"], "mean_u", *window)
     ub = window_mean(sb["x65"], "mean_u", *window)
     # the same check on the common time grid, sample by sample

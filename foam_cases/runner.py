@@ -17,6 +17,7 @@ from scenes.provenance import code_version, write_json
 from . import dictionaries as dicts
 from . import v1912
 from .errors import FoamError
+from .reader import _is_time
 
 
 class LogWatch:
@@ -117,14 +118,6 @@ def _clean_results(case: Path) -> None:
         if p.is_dir() and (p.name.startswith("processor") or p.name == "postProcessing"
                            or p.name == "VTK" or _is_time(p.name) and float(p.name) > 0):
             shutil.rmtree(p)
-
-
-def _is_time(name: str) -> bool:
-    try:
-        float(name)
-        return True
-    except ValueError:
-        return False
 
 
 def _prune_unlisted_times(case: Path, times: tuple[float, ...]) -> None:

@@ -30,6 +30,7 @@ import numpy as np
 
 from .dictionaries import SECTIONS_FO, section_column_set, section_columns
 from .errors import FoamError
+from .reader import _is_time
 from .staircase import make_grid
 
 SECTION_COLUMNS = ["t", "section", "x", "depth", "mean_u", "max_u", "q"]
@@ -64,14 +65,6 @@ def combine(columns: list[tuple[float, dict[int, tuple[float, float]]]]):
         phi[k] = sum(w * v[0] for w, v in vals)
         u[k] = sum(w * v[1] for w, v in vals)
     return np.array(rows), phi, u
-
-
-def _is_time(name: str) -> bool:
-    try:
-        float(name)
-        return True
-    except ValueError:
-        return False
 
 
 def _read_raw(path: Path, ncols: int, grid) -> dict[int, tuple]:

@@ -42,13 +42,19 @@ def atomic_folder(final: Path):
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    replace_folder(tmp, final)
+
+
+def replace_folder(src: Path, final: Path) -> None:
+    """Put the complete folder ``src`` at ``final`` by renames (an existing ``final`` is moved
+    aside first and removed after), so ``final`` is never seen half written."""
     if final.exists():
         old = final.with_name(f".{final.name}.old-{os.getpid()}")
         final.rename(old)
-        tmp.rename(final)
+        src.rename(final)
         shutil.rmtree(old, ignore_errors=True)
     else:
-        tmp.rename(final)
+        src.rename(final)
 
 
 def write_json(path: Path, data) -> None:

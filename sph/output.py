@@ -28,7 +28,7 @@ import numpy as np
 
 from scenes import code_version, scene_hash, scene_to_dict
 from scenes.model import Scene
-from scenes.provenance import atomic_folder, write_json
+from scenes.provenance import atomic_folder, replace_folder, write_json
 
 from .compose import threads
 from .sampling import front_position, section_quantities
@@ -327,7 +327,6 @@ import contextlib  # noqa: E402
 def _work_folder(out: Path, scene: Scene, resume: bool):
     """The persistent work folder of a checkpointed run: kept when the run is killed or fails
     (to resume), renamed to ``out`` when it completes."""
-    import os
     import shutil
     work = work_folder(out)
     if work.exists() and not (resume and resumable(out, scene)):
@@ -335,10 +334,4 @@ def _work_folder(out: Path, scene: Scene, resume: bool):
     work.mkdir(parents=True, exist_ok=True)
     write_json(work / "scene_hash.json", {"scene_hash": scene_hash(scene)})
     yield work
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        out.rename(old)
-        work.rename(out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        work.rename(out)
+    replace_folder(work, out)
