@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from scenes import geometry as geo
+from scenes.quantities import section_quantities as section_q
 
 from .sampling import FrontBand, ProbePoint, SectionLine
 
@@ -32,14 +33,9 @@ NAMES = {"depth": "wetted depth", "q": "unit discharge", "mean_u": "section-mean
 
 
 def section_quantities(frame, sec: SectionLine, ds: float) -> dict[str, float]:
+    """The section quantities (``scenes.quantities``) of a frame's column at ``sec``."""
     c = frame.column(sec.x, sec.y_min, sec.y_max, ds)
-    w, phi = c["w"], c["phi"]
-    u = np.where(np.isfinite(c["u"]), c["u"], 0.0)
-    depth = float(np.sum(w * phi))
-    q = float(np.sum(w * phi * u))
-    wet = phi >= 0.5
-    return {"depth": depth, "q": q, "mean_u": q / depth if depth > 0 else 0.0,
-            "max_u": float(np.max(u[wet])) if wet.any() else 0.0}
+    return section_q(c["phi"], c["u"], c["w"])
 
 
 def front_position(frame, band: FrontBand, x_lo: float, x_hi: float, ds: float) -> float:

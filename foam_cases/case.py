@@ -116,8 +116,8 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
             if kind == "inlet":
                 fc, owners = patches[name]
                 face_h = grid.hy if np.ptp(fc[:, 0]) < 1e-12 else grid.hx
-                a_f, p_f, eta = dicts.inlet_face_values(scene, fc, alpha[owners], face_h)
-                inlet_values[name] = (a_f, p_f)
+                eta = dicts.inlet_level(scene, name, fc, alpha[owners], face_h)
+                inlet_values[name] = dicts.inlet_face_values(scene, fc, face_h, eta)
                 inlet_levels[name] = eta
 
         files = dicts.case_files(scene, grid, dz, cell, kinds, alpha, U, inlet_values)

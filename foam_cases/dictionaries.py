@@ -270,8 +270,8 @@ def boundary_conditions(kinds: dict[str, str], inlet_values: dict | None = None)
         elif kind == "outlet":
             bcs = v1912.bc_outlet()
         elif kind == "inlet":
-            alpha_f, prgh_f = inlet_values[patch]
-            bcs = v1912.bc_inlet(alpha_f, prgh_f)
+            alpha_f, p0_f = inlet_values[patch]
+            bcs = v1912.bc_inlet(alpha_f, p0_f)
         else:
             raise ValueError(f"unknown patch kind {kind!r} for patch {patch!r}")
         for fld, bc in bcs.items():
@@ -296,18 +296,33 @@ def field_p_rgh(bcs: dict) -> dict:
             "boundaryField": bcs["p_rgh"]}
 
 
-def inlet_face_values(scene: Scene, face_centres: np.ndarray, face_alpha: np.ndarray,
-                      face_height: float):
-    """Constant-head inlet at the initial level: alpha from the adjacent cells; the level eta is
-    the bottom of the inlet plus the water depth sum(alpha) * face height; p_rgh = p + rho g y
-    with p hydrostatic below eta and 0 above (hRef = 0)."""
+def inlet_level(scene: Scene, patch: str, face_centres: np.ndarray, face_alpha: np.ndarray,
+                face_height: float) -> float:
+    """The water level an inlet holds [m]: ``effects.constant_head_inflow.level`` where that
+    effect names this opening, else the initial level beside it (the inlet's bottom plus the
+    water depth sum(alpha) * face height of the adjacent cells)."""
+    ch = scene.effects.constant_head_inflow
+    if ch is not None and ch.opening == patch:
+        return float(ch.level)
+    y = face_centres[:, 1]
+    return float((y.min() - face_height / 2) + np.sum(face_alpha) * face_height)
+
+
+def inlet_face_values(scene: Scene, face_centres: np.ndarray, face_height: float, level: float):
+    """A constant-head (total-pressure) inlet holding the level ``level`` beside it.
+
+    alpha.water on each face is its wetted fraction below ``level``; the total pressure in
+    p_rgh's terms (p_rgh = p - rho g.(x - 0), hRef = 0) is p0 = rho_w |g| level on every face
+    with water (still water at the level: p = rho_w |g| (level - y)) and rho_a |g| y above it
+    (p = 0). With U pressureInletOutletVelocity, interFoam's totalPressure gives the face
+    p_rgh = p0 - rho |U|^2 / 2 for inflow: water enters from rest at the level's head, as from a
+    large reservoir behind the opening."""
     g = math.hypot(*scene.fluid.g)
     f = scene.fluid
     y = face_centres[:, 1]
-    eta = float((y.min() - face_height / 2) + face_alpha.sum() * face_height)
-    rho = face_alpha * f.rho0 + (1 - face_alpha) * f.air_rho0
-    p = np.where(y < eta, f.rho0 * g * (eta - y), 0.0)
-    return np.asarray(face_alpha, float), p + rho * g * y, eta
+    alpha = np.clip((level - (y - face_height / 2)) / face_height, 0.0, 1.0)
+    p0 = np.where(alpha > 0, f.rho0 * g * level, f.air_rho0 * g * y)
+    return alpha, p0
 
 
 # ----------------------------------------------------------------------------------------------

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from scenes.quantities import section_quantities
+
 from .dictionaries import SECTIONS_FO, section_column_set, section_columns
 from .errors import FoamError
 from .reader import _is_time
@@ -37,18 +39,6 @@ SECTION_COLUMNS = ["t", "section", "x", "depth", "mean_u", "max_u", "q"]
 ALPHA_DRY = 1e-6   # alpha below this counts as 0: SPH's compact kernel gives phi = 0 exactly
                    # away from water, VOF's alpha decays to round-off (1e-97 at a dry section
                    # gave a meaningless mean_u = q / d of 0.4 m/s)
-
-
-def section_quantities(phi: np.ndarray, u: np.ndarray, dy: float) -> dict[str, float]:
-    """The four section quantities of rows ``dy`` apart (the definition of
-    ``sph.sampling.section_quantities``, restated here so foam_cases imports no SPH code; a test
-    checks the two agree)."""
-    u0 = np.where(np.isfinite(u), u, 0.0)
-    depth = float(np.sum(phi) * dy)
-    q = float(np.sum(phi * u0) * dy)
-    wet = phi >= 0.5
-    return {"depth": depth, "q": q, "mean_u": q / depth if depth > 0 else 0.0,
-            "max_u": float(np.max(u0[wet])) if wet.any() else 0.0}
 
 
 def combine(columns: list[tuple[float, dict[int, tuple[float, float]]]]):

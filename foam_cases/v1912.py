@@ -109,18 +109,31 @@ def bc_atmosphere() -> dict:
 
 
 def bc_outlet() -> dict:
-    """Free outflow: nothing flows back in (inletOutlet), pressure level from the flow."""
+    """Free outflow to the atmosphere: the static pressure p = 0 on the opening (prghPressure
+    sets p_rgh = p - rho g.h from each face's rho), so water leaves as through an orifice or
+    over a free overfall, as SPH removes the particles that cross it with nothing downstream to
+    push back; nothing flows back in but air (inletOutlet)."""
     return {"U": {"type": "inletOutlet", "inletValue": [0.0, 0.0, 0.0], "value": [0.0, 0.0, 0.0]},
-            "p_rgh": {"type": "zeroGradient"},
+            "p_rgh": {"type": "prghPressure", "p": ("uniform", 0.0), "value": 0.0},
             "alpha.water": {"type": "inletOutlet", "inletValue": 0.0, "value": 0.0}}
 
 
-def bc_inlet(alpha_faces, p_rgh_faces) -> dict:
-    """Constant-head inlet at the initial water level: alpha and p_rgh fixed per face (water
-    below the level, hydrostatic p_rgh = rho g eta), velocity from the pressure."""
+def bc_inlet(alpha_faces, p0_faces) -> dict:
+    """Constant-head inlet: alpha fixed per face (water below the held level), p_rgh a total
+    pressure p0 per face (rho g level in the water, foam_cases.dictionaries.inlet_face_values),
+    the velocity from the pressure (pressureInletOutletVelocity)."""
     return {"U": {"type": "pressureInletOutletVelocity", "value": [0.0, 0.0, 0.0]},
-            "p_rgh": {"type": "fixedValue", "value": p_rgh_faces},
+            "p_rgh": {"type": "totalPressure", "p0": _face_field(p0_faces), "value": p0_faces},
             "alpha.water": {"type": "fixedValue", "value": alpha_faces}}
+
+
+def _face_field(values):
+    """A per-face entry that foamlib does not know to be a field (p0): written ``uniform v``
+    when all faces agree, else ``nonuniform (v0 v1 ...)``, which OpenFOAM's Field reads too."""
+    values = [float(v) for v in values]
+    if max(values) - min(values) <= 1e-12 * max(1.0, abs(max(values))):
+        return ("uniform", values[0])
+    return ("nonuniform", values)
 
 
 def bc_empty() -> dict:

@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from scenes.quantities import section_quantities  # noqa: F401  (re-exported: the one definition)
+
 from .compose import R
 from .effects.base import FLUID, INV_H, SUPPORT2, W_NORM
 
@@ -76,16 +78,6 @@ def interpolator(kernel_spec):
     if kernel_spec.name not in _INTERP:
         _INTERP[kernel_spec.name] = make_interpolator(kernel_spec.w)
     return _INTERP[kernel_spec.name]
-
-
-def section_quantities(phi: np.ndarray, u: np.ndarray, ds: float) -> dict:
-    """Wetted depth, mean velocity, unit discharge and maximum velocity on one section."""
-    u0 = np.where(np.isfinite(u), u, 0.0)
-    depth = float(np.sum(phi) * ds)
-    q = float(np.sum(phi * u0) * ds)
-    wet = phi >= 0.5
-    return {"depth": depth, "q": q, "mean_u": q / depth if depth > 0 else 0.0,
-            "max_u": float(np.max(u0[wet])) if wet.any() else 0.0}
 
 
 def front_position(x: np.ndarray, y: np.ndarray, kind: np.ndarray, y_min: float, y_max: float) -> float:

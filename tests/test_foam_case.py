@@ -181,3 +181,38 @@ def test_run_scene_writes_and_runs(tmp_path):
     assert (tmp_path / "rs" / "meta.json").exists() and fc.is_case(tmp_path / "rs")
     reader = fc.reader.pyvista_reader(tmp_path / "rs")
     assert 0.05 in [round(t, 6) for t in reader.time_values]
+
+
+def test_constant_head_inlet_holds_the_level_against_a_drain(tmp_path):
+    """The VOF half of ``constant_head_inflow``, on the SPH test's box (test_open_boundaries):
+    1 m wide, full to 0.6 m, draining through a 0.1 m orifice. Closed, the orifice's
+    q ~ 0.6 a sqrt(2 g 0.55) ~ 0.2 m^2/s would lower the box by ~0.3 m in 1.5 s; the
+    total-pressure inlet must hold the level beside it within two cells (0.05 m) plus the
+    velocity head of the inflow (u ~ q / 0.6 ~ 0.33 m/s: 6 mm)."""
+    import csv
+
+    from foamlib import FoamFile
+
+    from scenes import scene_from_dict
+    from test_open_boundaries import headed_box
+    scene = scene_from_dict(headed_box(end=1.5))
+    case = fc.write_case(scene, tmp_path / "headed", cell=0.025)
+    bc = FoamFile(case / "0/p_rgh")["boundaryField", "in"]
+    assert bc["type"] == "totalPressure"
+    assert np.allclose(bc["value"], 1000.0 * 9.81 * 0.6)          # rho g level on every wet face
+    assert np.allclose(FoamFile(case / "0/alpha.water")["boundaryField", "in", "value"], 1.0)
+    assert json.loads((case / "sphvof.json").read_text())["inlet_levels"] == {"in": 0.6}
+    meta = fc.run_case(case, quiet=True)
+    assert meta["end_time"] == pytest.approx(1.5)
+    f = fc.read_fields(case, 1.5)
+    dz = json.loads((case / "sphvof.json").read_text())["dz"]
+    beside = f["C"][:, 0] < 0.1
+    level = float(np.sum(f["alpha.water"][beside] * f["V"][beside])) / (0.1 * dz)
+    assert abs(level - 0.6) < 0.05 + 0.006, level
+    with open(case / "volumes.csv") as fh:
+        last = list(csv.DictReader(fh))[-1]
+    vol, out, inflow = (float(last[k]) for k in ("volume", "outflow", "inflow"))
+    assert out > 0.15 and inflow > 0.15                           # it drains and it is refilled
+    # the same bookkeeping as SPH's: in the box = initial + inflow - outflow (MULES conserves
+    # alpha to the solver tolerance; the top is never reached)
+    assert abs(vol - (0.6 + inflow - out)) < 0.005 * 0.6

@@ -15,6 +15,7 @@ import pytest
 from scenes import load_scene
 
 from foam_cases import dictionaries as d
+from foam_cases import v1912
 from foam_cases.case import default_cell, write_foam_file
 from foam_cases.staircase import make_grid
 
@@ -101,14 +102,19 @@ def test_boundary_conditions_by_kind():
     assert all(bcs[f]["frontAndBack"]["type"] == "empty" for f in bcs)
 
 
-def test_inlet_face_values_are_hydrostatic(scene):
+def test_inlet_face_values_are_a_total_head(scene):
+    """Four 5 cm faces of an inlet holding 0.125 m: two wet, one half wet, one dry."""
     yc = np.array([0.025, 0.075, 0.125, 0.175])
     fc = np.column_stack([np.zeros(4), yc, np.zeros(4)])
-    alpha, p_rgh, eta = d.inlet_face_values(scene, fc, np.array([1.0, 1.0, 0.5, 0.0]), 0.05)
-    assert eta == pytest.approx(0.125)
-    # p_rgh = rho g eta in the water: the same on every wet face
-    assert p_rgh[0] == pytest.approx(1000 * 9.81 * 0.125)
-    assert p_rgh[1] == pytest.approx(p_rgh[0])
+    # the level: the initial water beside the inlet, or the constant-head effect's
+    assert d.inlet_level(scene, "in", fc, np.array([1.0, 1.0, 0.5, 0.0]), 0.05) == pytest.approx(0.125)
+    alpha, p0 = d.inlet_face_values(scene, fc, 0.05, 0.125)
+    assert alpha.tolist() == pytest.approx([1.0, 1.0, 0.5, 0.0])
+    # total p_rgh = rho g level on every wet face (still water at the level); air above
+    assert p0[:3] == pytest.approx([1000 * 9.81 * 0.125] * 3)
+    assert p0[3] == pytest.approx(scene.fluid.air_rho0 * 9.81 * 0.175)
+    bc = v1912.bc_inlet(alpha, p0)["p_rgh"]
+    assert bc["type"] == "totalPressure" and bc["p0"][0] == "nonuniform"
 
 
 def _golden(name: str, text: str) -> None:

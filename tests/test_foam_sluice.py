@@ -102,14 +102,17 @@ def test_combine_counts_wall_faces_as_dry():
     assert u.tolist() == pytest.approx([3.0, 0.0, 0.5])
 
 
-def test_section_quantities_match_sph_definition():
-    from sph.sampling import section_quantities as sph_q
-    rng = np.random.default_rng(1)
-    phi = np.clip(rng.uniform(-0.2, 1.2, 40), 0, 1)
-    u = rng.normal(3.0, 2.0, 40)
-    u[5] = np.nan
-    a, b = section_quantities(phi, u, 0.25), sph_q(phi, u, 0.25)
-    assert a == pytest.approx(b, rel=1e-15)
+def test_section_quantities_by_hand():
+    """The one definition (scenes.quantities) that SPH, VOF and the comparison all call, on a
+    column worked by hand: 2 m of water at 3 m/s under a half-wet row at 1 m/s, rows 0.5 m."""
+    phi = np.array([1.0, 1.0, 1.0, 1.0, 0.5, 0.0])
+    u = np.array([3.0, 3.0, 3.0, 3.0, 1.0, np.nan])
+    q = section_quantities(phi, u, 0.5)
+    assert q["depth"] == pytest.approx(2.25)
+    assert q["q"] == pytest.approx(4 * 0.5 * 3.0 + 0.5 * 0.5 * 1.0)
+    assert q["mean_u"] == pytest.approx(6.25 / 2.25)
+    assert q["max_u"] == 3.0                       # phi = 1/2 counts as wet: the 1 m/s row too
+    assert section_quantities(np.zeros(3), np.full(3, np.nan), 0.5)["mean_u"] == 0.0
 
 
 # ----------------------------------------------------------------------------------------------
