@@ -314,6 +314,15 @@ def analyse(run, sections: dict | None = None) -> dict:
         with open(run.path / "volumes.csv") as fh:
             last = list(csv.DictReader(fh))[-1]
         res["volumes_m2"] = {k: float(v) for k, v in last.items()}
+    ch = scene.effects.constant_head_inflow
+    if ch is not None and "volumes_m2" in res and "x61" in sec:
+        # the constant-head preset: no baffle; what came in through the inlet against what left
+        # through the gate (equal once the reservoir no longer draws down)
+        qg = float(accumulated(sec["x61"])[-1])
+        vin = res["volumes_m2"].get("inflow", math.nan)
+        res["constant_head"] = {"level_m": ch.level, "t_end_s": float(sec["x61"]["t"][-1]),
+                                "inflow_m2": vin, "gate_outflow_m2": qg,
+                                "inflow_over_gate_percent": 100.0 * vin / qg if qg > 0 else math.nan}
     if sec["x65"]["t"][-1] >= 20.0 - 1e-6:
         res["sequent_depth"] = sequent_depth(sec, scene)
     if (run.path / "probes.csv").exists():
@@ -409,9 +418,17 @@ def report_tables(sl: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     for ra, rb in zip(sl["SPH"]["paper_points"], sl["VOF"]["paper_points"]):
         pp.append([ra["section"], f(ra["t_s"]), ra["quantity"], f(ra["paper"]), f(ra["ours"]), f(rb["ours"])])
     out.append(("Sluice gate: the paper's section values", ["section", "t [s]", "quantity", "paper", "SPH", "VOF"], pp))
-    rep = [[k, f(sl[k]["replenishment"]["inflow_m2"]), f(sl[k]["replenishment"]["gate_outflow_m2"]),
-            f(sl[k]["replenishment"]["lambda_percent"]), f(sl[k]["replenishment"].get("paper_lambda_percent"))]
-           for k in ("SPH", "VOF")]
-    out.append(("Sluice gate: replenishment (Eq. 7)", ["solver", "through the baffle [m^2]", "through the gate [m^2]",
-                                                        "lambda [%]", "paper lambda [%]"], rep))
+    if all("replenishment" in sl[k] for k in ("SPH", "VOF")):
+        rep = [[k, f(sl[k]["replenishment"]["inflow_m2"]), f(sl[k]["replenishment"]["gate_outflow_m2"]),
+                f(sl[k]["replenishment"]["lambda_percent"]), f(sl[k]["replenishment"].get("paper_lambda_percent"))]
+               for k in ("SPH", "VOF")]
+        out.append(("Sluice gate: replenishment (Eq. 7)", ["solver", "through the baffle [m^2]", "through the gate [m^2]",
+                                                            "lambda [%]", "paper lambda [%]"], rep))
+    if all("constant_head" in sl[k] for k in ("SPH", "VOF")):
+        rep = [[k, f(sl[k]["constant_head"]["level_m"]), f(sl[k]["jet"]["H_m"]), f(sl[k]["constant_head"]["t_end_s"]),
+                f(sl[k]["constant_head"]["inflow_m2"]), f(sl[k]["constant_head"]["gate_outflow_m2"]),
+                f(sl[k]["constant_head"]["inflow_over_gate_percent"])] for k in ("SPH", "VOF")]
+        out.append(("Sluice gate: constant-head inflow", ["solver", "held level [m]", "head on the sill H, jet window [m]",
+                                                          "to t [s]", "through the inlet [m^2]", "through the gate [m^2]",
+                                                          "inlet / gate [%]"], rep))
     return out

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import shutil
@@ -12,7 +13,8 @@ from pathlib import Path
 
 
 def code_version() -> str:
-    """The package version, plus the git commit (and '+dirty') when run from a checkout."""
+    """The package version, plus the git commit (and '.dirty' with a digest of the uncommitted
+    changes) when run from a checkout."""
     try:
         version = metadata.version("sphvof")
     except metadata.PackageNotFoundError:
@@ -24,7 +26,13 @@ def code_version() -> str:
         dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
                                capture_output=True, text=True, timeout=5).stdout.strip()
         if sha:
-            version += f"+g{sha}" + (".dirty" if dirty else "")
+            version += f"+g{sha}"
+            if dirty:
+                # a digest of the uncommitted changes, so two different dirty trees never share
+                # a cache key (compare/runs.py, the studies' caches)
+                diff = subprocess.run(["git", "-C", str(here), "diff", "HEAD", "--binary"],
+                                      capture_output=True, timeout=10).stdout
+                version += ".dirty" + hashlib.sha1(diff).hexdigest()[:8]
     except (OSError, subprocess.SubprocessError):
         pass
     return version
