@@ -142,6 +142,25 @@ def test_fourtakas_keeps_a_hydrostatic_column_still():
     assert drho("fourtakas_diffusion") < 1e-2 * drho("molteni_colagrossi_diffusion")
 
 
+@pytest.mark.parametrize("c0", [30.0, 10.0])
+def test_fourtakas_hydrostatic_step_follows_tait_at_depth(c0):
+    """The residual the Fourtakas term leaves on a resting Tait column, against Molteni-Colagrossi's,
+    scales with eps = rho0 g H / B. Fourtakas et al.'s step rho0 g dz / c0^2 is exact only at
+    rho0 and leaves 0.76-0.81 eps (measured at c0 = 100, 30, 10 m/s: it drove a resting tank's
+    energy up, sph/effects/diffusion.py); the step at the pair's density leaves 0.10-0.14 eps.
+    Bound: 0.25 eps, which the rho0 form fails by 3x."""
+    out = {}
+    for name in ("fourtakas_diffusion", "molteni_colagrossi_diffusion"):
+        d = block_scene({"tait_eos": {}, "continuity_density": {}, name: {"delta": 0.1}}, n=12, c0=c0)
+        sim = Simulation(scene_from_dict(d))
+        depth = sim.y.max() - sim.y
+        sim.rho[:] = 1000 * (1 + 1000 * 9.81 * depth / sim.num.B) ** (1 / 7)
+        sim.evaluate()
+        out[name] = np.abs(sim.drho[sim.kind == FLUID]).max()
+        eps = 1000 * 9.81 * float(np.ptp(sim.y)) / sim.num.B
+    assert out["fourtakas_diffusion"] < 0.25 * eps * out["molteni_colagrossi_diffusion"]
+
+
 def test_monaghan_between_fluid_only_skips_wall_neighbours():
     """``with_walls = false`` is the same term between fluid particles and nothing against walls."""
     from sph.effects import base as P

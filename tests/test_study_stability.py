@@ -29,19 +29,14 @@ def test_quick_cases_pass(quick):
     for name, r in rows.items():
         if name.startswith("repulsive") or (name.startswith("sluice") and r["verdict"] == "SKIP"):
             continue
-        if name.startswith("hydrostatic"):   # all but its energy criterion: see the xfail below
-            crit = [c for c in r["criteria"] if not c["criterion"].startswith("energy")]
-            assert all(c["pass"] for c in crit), (name, r["checks"])
-            continue
         assert r["verdict"] == "PASS", (name, r["checks"])
     assert (root / "suite" / "stability.md").is_file()
     assert (root / "suite" / "stability_series.png").stat().st_size > 10_000
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the hydrostatic tank's mechanical energy grows "
-                   "linearly, ~1.8e-5 M g H per second (1.8e-4 M g H at 10 s, dx = 10 mm), above the "
-                   "1e-4 M g H bound; open for the SPH core (docs/studies.md)")
 def test_hydrostatic_energy_does_not_grow(quick):
+    """Water at rest may only lose energy (bound 1e-4 M g H over 10 s, stability.py). Failed
+    (+1.8e-4) until the Fourtakas step followed Tait at depth (sph/effects/diffusion.py)."""
     r = quick[0]["hydrostatic tank 10 s"]
     assert r["metrics"]["energy_growth"] <= 1e-4
 

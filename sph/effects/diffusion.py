@@ -9,17 +9,29 @@ Fourtakas et al. (2019), Comput. Fluids 190:346, doi:10.1016/j.compfluid.2019.06
 hydrostatic part of the density difference so the term does not drive a hydrostatic column:
 
     psi_ij = 2 (rho_j - rho_i - rho^H_ji),
-    rho^H_ji = rho0 [ (1 + rho0 g.(x_j - x_i) / B)^(1/gamma) - 1 ]  ~=  rho0 g.(x_j - x_i) / c0^2
+    rho^H_ji = rho0 [ (1 + rho0 g.(x_j - x_i) / B)^(1/gamma) - 1 ]  ~=  rho0 g.(x_j - x_i) / c0^2,
 
-We use the first-order form on the right (B = rho0 c0^2 / gamma): with |g.x_ji| < 2h the argument
-is below 1e-3 at c0 >= 10 sqrt(gH), so the neglected term is below 1e-3 of rho^H itself, and it saves a
-pow() per pair. Both variants act between fluid particles only (walls excluded), as DualSPHysics.
+Project's correction: the step rho^H_ji is taken at the pair's density, not at rho0. Tait's
+hydrostatic density gradient is d rho/dz = -(rho0 g / c0^2) (rho/rho0)^(2-gamma) (from
+dp = -rho g dz and c^2 = c0^2 (rho/rho0)^(gamma-1)), so
+
+    rho^H_ji = rho0 g.(x_j - x_i) / c0^2 * [1 + (2 - gamma)(rho_bar/rho0 - 1)],
+    rho_bar = (rho_i + rho_j)/2 (symmetric, so psi_ij stays antisymmetric and mass-neutral).
+
+Fourtakas et al.'s form is exact at the free surface (rho = rho0) and 5 (rho/rho0 - 1) too steep
+at depth: 5 % at the bottom of a tank at c0 = 10 sqrt(gH). That residual kept the term diffusing
+in water at rest: a hydrostatic tank (dx = 10 mm, 10 s) gained mechanical + elastic energy
+linearly, +2.0e-5 M g H per second (+2.0e-4 at 10 s). With the pair-density slope it loses
+energy, -7.6e-5 at 10 s, levelling off, as water settling at rest must; without any diffusion
+-1.8e-5 (the walls' density floor is not involved: +2.0e-4 without it). Reproduce:
+`sphvof study stability --quick`, case "hydrostatic tank 10 s". Both variants act between
+fluid particles only (walls excluded), as DualSPHysics.
 """
 from __future__ import annotations
 
 from numba import njit
 
-from .base import C0, ETA2, FLUID, GX, GY, H, RHO0, Effect
+from .base import C0, ETA2, FLUID, GAMMA, GX, GY, H, RHO0, Effect
 
 
 @njit(cache=True)
@@ -41,7 +53,12 @@ def fourtakas(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind
     if kind[j] != FLUID:
         return 0.0, 0.0, 0.0
     c0 = prm[C0]
-    rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0)
+    # the hydrostatic density step at the pair's density: d rho / dz = rho g / c(rho)^2 with
+    # Tait's c^2 = c0^2 (rho/rho0)^(gamma-1), so rho0 g dz / c0^2 times (rho/rho0)^(2-gamma),
+    # linearised about rho0 (pair mean, so psi stays antisymmetric)
+    r_bar = 0.5 * (rho[i] + rho[j]) / prm[RHO0]
+    slope = 1.0 + (2.0 - prm[GAMMA]) * (r_bar - 1.0)
+    rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0) * slope
     psi = 2.0 * (rho[j] - rho[i] - rho_h_ji)
     return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, m[j], rho[j], prm, off)
 
