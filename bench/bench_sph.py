@@ -12,13 +12,19 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from scenes import load_scene
-from sph.solver import Simulation
+# this checkout's packages, not an editable install of another one (`python bench/...` puts only
+# bench/ on sys.path)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from scenes import load_scene  # noqa: E402
+from sph.solver import Simulation  # noqa: E402
 
 
 def measure(scene, steps: int, warm: int = 20, repeats: int = 3) -> dict:

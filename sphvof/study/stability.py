@@ -351,7 +351,7 @@ def figures(out: Path, rows: list[dict]) -> list[str]:
             a.plot(s["t"], np.array(s["E"]) - s["E"][0], label=r["case"])
         b.plot(s["t"], s["p99"], label=r["case"])
     a.axhline(ENERGY_BOUND, color="r", ls="--", lw=0.8, label="bound")
-    a.set(xlabel="t [s]", ylabel="(E - E0) / (M g H)", title="hydrostatic tank: mechanical energy")
+    a.set(xlabel="t [s]", ylabel="(E - E0) / (M g H)", title="hydrostatic tank: total energy (kinetic + potential + elastic)")
     b.axhline(DENSITY_BOUND, color="r", ls="--", lw=0.8, label="bound 3 %")
     b.set(xlabel="t [s]", ylabel="99th percentile |rho/rho0 - 1|", title="density deviation", yscale="log")
     a.legend(fontsize=7)
