@@ -16,11 +16,11 @@ at spacing ds in the front band. Probes: phi, u, v and gauge pressure p at the p
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from scenes import geometry as geo
+from scenes.quantities import front_points, front_x
 from scenes.quantities import section_quantities as section_q
 
 from .sampling import FrontBand, ProbePoint, SectionLine
@@ -39,14 +39,9 @@ def section_quantities(frame, sec: SectionLine, ds: float) -> dict[str, float]:
 
 
 def front_position(frame, band: FrontBand, x_lo: float, x_hi: float, ds: float) -> float:
-    ny = max(1, int(math.ceil((band.y_max - band.y_min) / ds - 1e-9)))
-    ys = band.y_min + (np.arange(ny) + 0.5) * (band.y_max - band.y_min) / ny
-    nx = max(2, int(math.ceil((x_hi - x_lo) / ds)))
-    xs = x_lo + (np.arange(nx) + 0.5) * (x_hi - x_lo) / nx
-    X, Y = np.meshgrid(xs, ys)
-    phi = frame.points(X.ravel(), Y.ravel())["phi"]
-    wet = phi >= 0.5
-    return float(X.ravel()[wet].max()) if wet.any() else float("nan")
+    """The surge front (``scenes.quantities``) of a frame."""
+    X, Y = front_points(band.y_min, band.y_max, x_lo, x_hi, ds)
+    return front_x(X, frame.points(X, Y)["phi"])
 
 
 def probe_values(frame, probe: ProbePoint) -> dict[str, float]:

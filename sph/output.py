@@ -29,6 +29,7 @@ import numpy as np
 from scenes import code_version, scene_hash, scene_to_dict
 from scenes.model import Scene
 from scenes.provenance import atomic_folder, replace_folder, write_json
+from scenes.quantities import front_points, front_x
 
 from .compose import threads
 from .sampling import front_position, section_quantities
@@ -102,17 +103,9 @@ class Sampler:
             n = max(1, int(math.ceil((hi - lo) / ds)))
             ys = lo + (np.arange(n) + 0.5) * (hi - lo) / n
             self.lines.append((s, ys, (hi - lo) / n))
-        # the surge front as compare.quantities.front_position defines it for both solvers: the
-        # largest x of sample points (spacing ds, rows in the band) with phi >= 1/2
+        # the surge front as scenes.quantities defines it for both solvers, over the domain's width
         (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
-        self.front_grids = []
-        for f in scene.outputs.fronts:
-            ny = max(1, int(math.ceil((f.y_max - f.y_min) / ds - 1e-9)))
-            fy = f.y_min + (np.arange(ny) + 0.5) * (f.y_max - f.y_min) / ny
-            nx = max(2, int(math.ceil((x1 - x0) / ds)))
-            fx = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
-            X, Y = np.meshgrid(fx, fy)
-            self.front_grids.append((f, X.ravel().copy(), Y.ravel().copy()))
+        self.front_grids = [(f, *front_points(f.y_min, f.y_max, x0, x1, ds)) for f in scene.outputs.fronts]
 
     def __call__(self, sim: Simulation) -> None:
         t = sim.t
@@ -126,9 +119,7 @@ class Sampler:
             for p, row in zip(self.scene.outputs.probes, out):
                 self.probes.append((t, p.name, p.point[0], p.point[1], row[0], row[1], row[2], row[3]))
         for f, X, Y in self.front_grids:
-            phi = sim.interpolate(X, Y)[:, 0]
-            wet = phi >= 0.5
-            self.fronts.append((t, f.name, float(X[wet].max()) if wet.any() else float("nan"),
+            self.fronts.append((t, f.name, front_x(X, sim.interpolate(X, Y)[:, 0]),
                                 front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
         bal = sim.mass_balance()
         self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
