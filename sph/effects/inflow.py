@@ -43,32 +43,32 @@ def inlet_closures(scene) -> tuple[Wall, ...]:
 def constant_head_inflow(params) -> Effect:
     state = {}
 
-    def refill(sim) -> None:
-        scene = sim.scene
-        dx = sim.num.dx
-        if "cols" not in state:
-            op = _inlet(scene, params)
-            (x0, _) = scene.geometry.domain.lower
-            x_in = op.start[0]
+    def zone(sim):
+        """Fixed at the first event: the zone's centre, half width and lattice sites below the
+        level (columns dx apart from the opening, rows bed + (k + 1/2) dx)."""
+        if not state:
+            dx = sim.num.dx
+            op = _inlet(sim.scene, params)
+            x_in, bed = op.start[0], min(op.start[1], op.end[1])
             n = max(1, int(round(params.zone_width / dx)))
-            sign = 1.0 if abs(x_in - x0) < 1e-9 else -1.0
-            state["cols"] = x_in + sign * (np.arange(n) + 0.5) * dx
-            state["bed"] = min(op.start[1], op.end[1])
-        cols, bed, level = state["cols"], state["bed"], params.level
-        if "sites" not in state:
-            # the zone's lattice below the level: columns x_c, rows bed + (k + 1/2) dx
-            rows = bed + (np.arange(int(np.floor((level - bed) / dx + 1e-9))) + 0.5) * dx
+            sign = 1.0 if abs(x_in - sim.scene.geometry.domain.lower[0]) < 1e-9 else -1.0
+            cols = x_in + sign * (np.arange(n) + 0.5) * dx
+            rows = bed + (np.arange(int(np.floor((params.level - bed) / dx + 1e-9))) + 0.5) * dx
             X, Y = np.meshgrid(cols, rows)
-            state["sites"] = np.column_stack([X.ravel(), Y.ravel()])
-        sites = state["sites"]
+            state.update(centre=cols.mean(), half=(cols.max() - cols.min()) / 2 + dx / 2,
+                         sites=np.column_stack([X.ravel(), Y.ravel()]))
+        return state["centre"], state["half"], state["sites"]
+
+    def refill(sim) -> None:
+        dx = sim.num.dx
+        centre, half, sites = zone(sim)
+        beside = (sim.kind == FLUID) & (np.abs(sim.x - centre) <= half)
         # the zone holds as many particles below the level as its lattice has sites: the deficit
         # is refilled at the emptiest sites (largest distance to any particle, at least 0.9 dx),
         # wherever the flow opened them (holes, a film on the closure wall); counting first keeps
         # a disordered zone, whose spacing fluctuates about dx, from being over-packed
         from scipy.spatial import cKDTree
-        half = (cols.max() - cols.min()) / 2 + dx / 2
-        in_zone = (sim.kind == FLUID) & (np.abs(sim.x - cols.mean()) <= half) & (sim.y < level)
-        deficit = len(sites) - int(in_zone.sum())
+        deficit = len(sites) - int(np.count_nonzero(beside & (sim.y < params.level)))
         if deficit <= 0:
             return
         d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(sites)
@@ -79,8 +79,7 @@ def constant_head_inflow(params) -> Effect:
         pts = sites[pick]
         # new water moves on with the zone's mean horizontal speed: supply, not water at rest
         # that the flow must first accelerate (that would need a mound above the level)
-        fl = (sim.kind == FLUID) & (np.abs(sim.x - cols.mean()) <= (cols.max() - cols.min()) / 2 + dx / 2)
-        u = float(sim.vx[fl].mean()) if fl.any() else 0.0
+        u = float(sim.vx[beside].mean()) if beside.any() else 0.0
         vel = np.column_stack([np.full(len(pts), u), np.zeros(len(pts))])
         sim.add_fluid(pts, vel)
 
