@@ -15,9 +15,13 @@ and ``last_good.vtu``; then :class:`sph.solver.SimulationUnstable` is raised to 
 """
 from __future__ import annotations
 
+import contextlib
 import csv
+import json
 import math
+import pickle
 import platform
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -190,7 +194,6 @@ class Checkpointer:
     def __call__(self, sim: Simulation) -> None:
         if not any(abs(sim.t - t) < 1e-9 for t in self.times):
             return
-        import pickle
         sim.save_checkpoint(self.folder / "checkpoint.npz")
         rec = {"t": sim.t, "entries": self.fields.entries, "extra": self.extra,
                "sampler": {k: getattr(self.sampler, k) for k in ("sections", "probes", "fronts", "volumes")}}
@@ -199,7 +202,6 @@ class Checkpointer:
         tmp.replace(self.folder / "resume.pkl")
 
     def restore(self, sim: Simulation) -> None:
-        import pickle
         rec = pickle.loads((self.folder / "resume.pkl").read_bytes())
         sim.load_checkpoint(self.folder / "checkpoint.npz")
         if abs(sim.t - rec["t"]) > 1e-12:
@@ -217,7 +219,6 @@ def work_folder(out: Path) -> Path:
 
 def resumable(out: Path, scene: Scene) -> bool:
     """A killed run of this very scene left a checkpoint to continue from."""
-    import json
     work = work_folder(Path(out))
     try:
         stamp = json.loads((work / "scene_hash.json").read_text())
@@ -311,14 +312,10 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
     return meta
 
 
-import contextlib  # noqa: E402
-
-
 @contextlib.contextmanager
 def _work_folder(out: Path, scene: Scene, resume: bool):
     """The persistent work folder of a checkpointed run: kept when the run is killed or fails
     (to resume), renamed to ``out`` when it completes."""
-    import shutil
     work = work_folder(out)
     if work.exists() and not (resume and resumable(out, scene)):
         shutil.rmtree(work)
