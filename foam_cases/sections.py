@@ -22,12 +22,12 @@ one-cell depth dz; divide by dz for m^2 per unit width as SPH counts it].
 """
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
+from scenes.provenance import write_csv
 from scenes.quantities import section_quantities
 
 from .dictionaries import SECTIONS_FO, section_column_set, section_columns
@@ -122,18 +122,10 @@ def section_series(case: Path, scene) -> list[tuple]:
     return rows
 
 
-def _csv(path: Path, header: list[str], rows) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
-
-
 def write_sections(case: Path, scene, out: Path | None = None) -> Path:
     """Write ``sections.csv`` (the SPH run's format) into ``out`` (default: the case)."""
     path = Path(out or case) / "sections.csv"
-    _csv(path, SECTION_COLUMNS, section_series(case, scene))
+    write_csv(path, SECTION_COLUMNS, section_series(case, scene))
     return path
 
 
@@ -175,7 +167,7 @@ def balance_series(case: Path) -> tuple[list[str], list[tuple]]:
 def write_balance(case: Path, out: Path | None = None) -> Path:
     path = Path(out or case) / "water_balance.csv"
     header, rows = balance_series(case)
-    _csv(path, header, rows)
+    write_csv(path, header, rows)
     return path
 
 
@@ -210,7 +202,7 @@ def write_volumes(case: Path, scene, out: Path | None = None) -> Path:
             vals = tuple(np.interp(tk, t, a) for a in (vol, outflow, inflow, top))
         rows.append((float(round(tk, 9)),) + tuple(float(v) / dz for v in vals))
     path = Path(out or case) / "volumes.csv"
-    _csv(path, ["t", "volume", "outflow", "inflow", "atmosphere"], rows)
+    write_csv(path, ["t", "volume", "outflow", "inflow", "atmosphere"], rows)
     return path
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import csv
 import hashlib
 import json
 import os
@@ -63,6 +64,20 @@ def replace_folder(src: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
     else:
         src.rename(final)
+
+
+def write_csv(path: Path, header: list[str], rows) -> None:
+    """Write a CSV table through a temporary file and a rename; floats with 9 significant
+    digits. The one writer of both solvers' series (sections.csv, volumes.csv, ...), so SPH and
+    VOF files have the same format."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
+    tmp.rename(path)
 
 
 def write_json(path: Path, data) -> None:

@@ -16,7 +16,6 @@ and ``last_good.vtu``; then :class:`sph.solver.SimulationUnstable` is raised to 
 from __future__ import annotations
 
 import contextlib
-import csv
 import json
 import math
 import pickle
@@ -32,7 +31,7 @@ import numpy as np
 
 from scenes import code_version, scene_hash, scene_to_dict
 from scenes.model import Scene
-from scenes.provenance import atomic_folder, replace_folder, write_json
+from scenes.provenance import atomic_folder, replace_folder, write_csv, write_json
 from scenes.quantities import front_points, front_x
 
 from .compose import threads
@@ -129,20 +128,12 @@ class Sampler:
         self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
 
     def write(self, folder: Path) -> None:
-        _csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
-        _csv(folder / "probes.csv", ["t", "probe", "x", "y", "phi", "u", "v", "p"], self.probes)
+        write_csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
+        write_csv(folder / "probes.csv", ["t", "probe", "x", "y", "phi", "u", "v", "p"], self.probes)
         # x: the largest x with phi >= 1/2 (compare's definition); x_leading: the leading particle
-        _csv(folder / "fronts.csv", ["t", "front", "x", "x_leading"], self.fronts)
+        write_csv(folder / "fronts.csv", ["t", "front", "x", "x_leading"], self.fronts)
         # water volume per unit width [m^2]: in the domain, removed by outlets, added by inflows
-        _csv(folder / "volumes.csv", ["t", "volume", "outflow", "inflow"], self.volumes)
-
-
-def _csv(path: Path, header: list[str], rows: list[tuple]) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
+        write_csv(folder / "volumes.csv", ["t", "volume", "outflow", "inflow"], self.volumes)
 
 
 class Progress:
