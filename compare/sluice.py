@@ -26,6 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
+from scenes import geometry as geo
+
+from .quantities import bed_elevation
+
 # the paper's numbers (DIGEST.md section 3): (section, t [s], quantity, value)
 PAPER_POINTS = [
     ("x61", 0.05, "mean_u", 0.9),
@@ -79,6 +83,15 @@ def belanger(y1: float, fr1: float) -> float:
     return 0.5 * y1 * (math.sqrt(1.0 + 8.0 * fr1 * fr1) - 1.0)
 
 
+def jet_at_x65(sections: dict, g: float, t0: float, t1: float) -> tuple[float, float, float, float]:
+    """The jet at x = 65 m over t0..t1: window-mean depth y1, velocity V1, Froude number Fr1 and
+    Belanger's sequent depth y2 (NaN where the section is dry)."""
+    y1 = window_mean(sections["x65"], "depth", t0, t1)
+    V1 = window_mean(sections["x65"], "mean_u", t0, t1)
+    Fr1 = V1 / math.sqrt(g * y1) if y1 > 0 else math.nan
+    return y1, V1, Fr1, belanger(y1, Fr1) if y1 > 0 else math.nan
+
+
 def jet_summary(sections: dict, scene, window=(3.0, 8.0)) -> dict:
     """The quasi-steady jet's hydraulics (module docstring), with the checks' verdicts."""
     g = abs(scene.fluid.g[1])
@@ -86,13 +99,10 @@ def jet_summary(sections: dict, scene, window=(3.0, 8.0)) -> dict:
     a = gate.opening
     t0, t1 = window
     H = window_mean(sections["x40"], "depth", t0, t1)
-    y1 = window_mean(sections["x65"], "depth", t0, t1)
-    V1 = window_mean(sections["x65"], "mean_u", t0, t1)
+    y1, V1, Fr1, y2 = jet_at_x65(sections, g, t0, t1)
     q = window_mean(sections["x61"], "q", t0, t1)
     q65 = window_mean(sections["x65"], "q", t0, t1)
     Cd = q / (a * math.sqrt(2 * g * H))
-    Fr1 = V1 / math.sqrt(g * y1)
-    y2 = belanger(y1, Fr1)
     out = {"window_s": list(window), "H_m": H, "y1_m": y1, "Cc": y1 / a, "V1_ms": V1, "q_m2s": q,
            "q_x65_m2s": q65, "Cd": Cd, "Fr1": Fr1, "y2_belanger_m": y2,
            "V1_ideal_ms": math.sqrt(2 * g * (H - y1)),
@@ -106,10 +116,7 @@ def sequent_depth(sections: dict, scene, window=(12.0, 20.0)) -> dict:
     level at x = 105 and 125 m) against Belanger's y2 from the same window's jet at x = 65 m."""
     g = abs(scene.fluid.g[1])
     t0, t1 = window
-    y1 = window_mean(sections["x65"], "depth", t0, t1)
-    V1 = window_mean(sections["x65"], "mean_u", t0, t1)
-    Fr1 = V1 / math.sqrt(g * y1) if y1 > 0 else math.nan
-    y2_pred = belanger(y1, Fr1) if y1 > 0 else math.nan
+    y1, V1, Fr1, y2_pred = jet_at_x65(sections, g, t0, t1)
     cands = {name: window_mean(sections[name], "depth", t0, t1) for name in ("x105", "x125") if name in sections}
     where = max(cands, key=cands.get)
     y2 = cands[where]
@@ -145,10 +152,16 @@ def initial_bottom_pressure(run: Path, scene) -> dict:
     first = rows[0]
     g = abs(scene.fluid.g[1])
     rho = scene.fluid.rho0
-    y_bed = 26.0
+    # the bed under the probe and the initial level of the water region above it, from the
+    # scene (13 m of water on the 26 m bed in the built-in scene), not restated here
+    x = float(first["x"])
+    y_bed = float(bed_elevation(scene, [x])[0])
+    level = max(float(np.max(np.asarray(poly)[:, 1]))
+                for poly in (geo.water_polygon(scene.geometry, w) for w in scene.geometry.water)
+                if np.min(np.asarray(poly)[:, 0]) <= x <= np.max(np.asarray(poly)[:, 0]))
     lift = rho * g * (float(first["y"]) - y_bed)
     p_bed = float(first["p"]) + lift
-    exact = rho * g * 13.0
+    exact = rho * g * (level - y_bed)
     # summation density starts from positions alone (p = 0 at t = 0): its hydrostatic state is
     # the one the water settles into, read over 0.25-0.5 s (before the drawdown reaches x = 40 m)
     early = [float(r["p"]) for r in rows if 0.25 - 1e-9 <= float(r["t"]) <= 0.5 + 1e-9]
