@@ -1,4 +1,5 @@
-"""Reference data from ``../shared/data`` (each file cites its source in its ``#`` header).
+"""Reference data from ``../shared/data`` (each file cites its source in its ``#`` header); the
+two Martin & Moyce tables are also packaged in ``compare/data`` for clones that lack it.
 
 Martin & Moyce (1952), Phil. Trans. R. Soc. Lond. A 244(882):312-324, doi:10.1098/rsta.1952.0006:
 collapse of a column of width L and height n^2 L (n^2 = 2 here). The tables are dimensionless, so
@@ -20,16 +21,29 @@ FRONT_FILE = "martin_moyce_1952_n2_a2p25in_front_table2.csv"
 HEIGHT_FILE = "martin_moyce_1952_n2_a2p25in_height_table6.csv"
 
 
+PACKAGED = Path(__file__).resolve().parent / "data"   # copies of the tables the tests use
+
+
 def data_dir() -> Path:
-    """``$SPHVOF_DATA`` or the ``shared/data`` folder beside the repository."""
+    """``$SPHVOF_DATA``, else the ``shared/data`` folder beside the repository (or inside it),
+    else the copies packaged in ``compare/data``: a clone in any folder still has the Martin &
+    Moyce tables (byte-identical to the shared ones: tests/test_experiments.py)."""
     env = os.environ.get("SPHVOF_DATA")
     if env:
         return Path(env)
+    for cand in (shared_data_dir(), PACKAGED):
+        if cand is not None and cand.is_dir():
+            return cand
+    raise FileNotFoundError("reference data not found: set SPHVOF_DATA to the shared/data folder")
+
+
+def shared_data_dir() -> Path | None:
+    """The project's ``shared/data`` folder beside (or inside) the repository, if there."""
     here = Path(__file__).resolve().parent.parent
     for cand in (here.parent / "shared" / "data", here / "shared" / "data"):
         if cand.is_dir():
             return cand
-    raise FileNotFoundError("reference data not found: set SPHVOF_DATA to the shared/data folder")
+    return None
 
 
 def read_csv(name: str) -> tuple[list[str], np.ndarray, list[str]]:
