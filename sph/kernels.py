@@ -13,7 +13,7 @@ from typing import Callable
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cubic_spline_w(q):
     """Cubic B-spline (Monaghan & Lattanzio 1985, A&A 149:135, the paper's kernel)."""
     if q < 1.0:
@@ -24,7 +24,7 @@ def cubic_spline_w(q):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cubic_spline_fq(q):
     if q < 1.0:
         return -3.0 + 2.25 * q
@@ -34,7 +34,7 @@ def cubic_spline_fq(q):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wendland_c2_w(q):
     """Wendland C2 (Wendland 1995, Adv. Comput. Math. 4:389, doi:10.1007/BF02123482)."""
     if q < 2.0:
@@ -43,7 +43,7 @@ def wendland_c2_w(q):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wendland_c2_fq(q):
     if q < 2.0:
         t = 1.0 - 0.5 * q

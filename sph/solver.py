@@ -209,7 +209,6 @@ class Simulation:
         self.ncx, self.ncy = ncx, ncy
         # one cell past the grid: the sink of removed particles (compose.compute_cells)
         self.cell_start = np.zeros(ncx * ncy + 2, np.int64)
-        self.fill = np.zeros(ncx * ncy + 1, np.int64)
         self.order = np.zeros(n, np.int64)
         self.dom = guard_box(self.scene)
         self.solid, self.solid_f = solid_raster(self.scene, self.num)
@@ -229,7 +228,7 @@ class Simulation:
         out = self.compiled.evaluate(
             self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.pid,
             self.ax, self.ay, self.drho, self.cell, self.vx0, self.vy0, self.rho0, *self.buf,
-            self.cell_start, self.fill, self.order, self.grid_f, self.ncx, self.ncy, self.prm)
+            self.cell_start, self.order, self.grid_f, self.ncx, self.ncy, self.prm)
         self._swap_arrays(out)
         fl = self.kind == P.FLUID
         self.info[6] = float(np.max(self.vx[fl] ** 2 + self.vy[fl] ** 2, initial=0.0))
@@ -239,7 +238,7 @@ class Simulation:
         b = self.buf
         out = self.compiled.advance(
             self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.pid,
-            self.ax, self.ay, self.drho, self.cell, self.vx0, self.vy0, self.rho0, *b, self.cell_start, self.fill, self.order,
+            self.ax, self.ay, self.drho, self.cell, self.vx0, self.vy0, self.rho0, *b, self.cell_start, self.order,
             self.grid_f, self.ncx, self.ncy, self.prm, self.dom, self.solid, self.solid_f,
             self.t, t_stop, self.dt_floor, max_steps, self.info, self.res)
         self._swap_arrays(out)

@@ -10,17 +10,22 @@ PROBE = textwrap.dedent("""
     import json, sys
     from scenes import load_scene
     from sph.solver import Simulation
-    from sph.effects import density, diffusion, pressure, viscosity, walls
-    from sph.effects.gravity import gravity_force
     scene = load_scene("hydrostatic_tank", overrides=["numerics.dx=0.02", "numerics.end_time=0.01"] + sys.argv[1:])
     sim = Simulation(scene)
     sim.run()
-    fns = {"pressure_gradient": pressure.pressure_gradient, "continuity": density.continuity,
-           "monaghan": viscosity.monaghan, "morris": viscosity.morris,
-           "fourtakas": diffusion.fourtakas, "molteni_colagrossi": diffusion.molteni_colagrossi,
-           "liu_repulsion": walls.liu_repulsion, "gravity_force": gravity_force}
+    effect_functions = ("pressure_gradient", "continuity", "monaghan", "morris", "fourtakas",
+                        "molteni_colagrossi", "liu_repulsion", "gravity_force")
+
+    # numba's own record of what it compiled: the typed variables of the loops the run used. An
+    # effect body inlined at IR level brings its variables along, named <caller>_<callee>_v<n>...
+    names = set()
+    for loop in (sim.compiled.force_loop, sim.compiled.sink_loop, sim.compiled.summation_loop):
+        for cres in loop.overloads.values():
+            names.update(cres.type_annotation.typemap)
+    def inlined(name):
+        return any(f"_{name}_v" in v for v in names)
     print(json.dumps({"steps": sim.stats.steps, "effects": sim.effect_names(),
-                      "compiled": sorted(k for k, f in fns.items() if f.signatures)}))
+                      "compiled": sorted(k for k in effect_functions if inlined(k))}))
 """)
 
 
@@ -32,8 +37,9 @@ def probe(*overrides):
 
 
 def test_disabled_effects_are_never_compiled_nor_evaluated():
-    """In a fresh process a pair function's dispatcher gains a signature only when a composed
-    loop calls it (compiled or loaded from numba's cache), so an absent one was never evaluated."""
+    """The effect bodies are inlined into the composed loops at numba IR level, so the typed IR of
+    the loops a run used (numba's record, not the composer's) holds the source lines of exactly the
+    effects that were compiled; an absent one was never evaluated."""
     base = probe()
     assert base["steps"] > 0
     assert set(base["compiled"]) == {"pressure_gradient", "continuity", "monaghan", "fourtakas", "gravity_force"}

@@ -2,7 +2,8 @@
 
 An effect is a small Python object that the composer (:mod:`sph.compose`) reads once, at set-up:
 
-- ``fluid_pair``: a module-level ``@njit`` pair function evaluated for every fluid particle i and
+- ``fluid_pair``: a module-level ``@njit(cache=True, inline="always")`` pair function (inlined into the
+  composed loop at IR level; callable on its own in tests) evaluated for every fluid particle i and
   neighbour j within the kernel support, returning its contribution (a_x, a_y, drho/dt) to i;
 - ``wall_pair``: the same for a wall particle i (only effects that evolve wall particles);
 - ``fluid_particle``: a particle function (no neighbours) returning (a_x, a_y, drho/dt) for a

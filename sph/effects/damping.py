@@ -21,7 +21,7 @@ from numba import njit
 from .base import Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def calm_reach_damping(i, x, y, vx, vy, rho, p, m, kind, prm, off):
     xi = x[i]
     if xi < prm[off] or xi > prm[off + 1]:

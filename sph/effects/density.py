@@ -19,7 +19,7 @@ from numba import njit
 from .base import Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def continuity(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     return 0.0, 0.0, m[j] * f_ij * ((vx[i] - vx[j]) * x_ij + (vy[i] - vy[j]) * y_ij)
 

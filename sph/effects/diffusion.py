@@ -34,13 +34,13 @@ from numba import njit
 from .base import C0, ETA2, FLUID, GAMMA, GX, GY, H, RHO0, Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _diffusion_rate(psi, r2_ij, f_ij, m_j, rho_j, prm, off):
     """delta h c0 psi (x_ji . grad_i W_ij) / (r^2 + eta^2) V_j, with x_ji . grad_i W = -r2 f (> 0)."""
     return prm[off] * prm[H] * prm[C0] * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * m_j / rho_j
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def molteni_colagrossi(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     if kind[j] != FLUID:
         return 0.0, 0.0, 0.0
@@ -48,7 +48,7 @@ def molteni_colagrossi(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p
     return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, m[j], rho[j], prm, off)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fourtakas(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     if kind[j] != FLUID:
         return 0.0, 0.0, 0.0

@@ -6,7 +6,7 @@ from numba import njit
 from .base import GX, GY, Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gravity_force(i, x, y, vx, vy, rho, p, m, kind, prm, off):
     return prm[GX], prm[GY], 0.0
 

@@ -27,7 +27,7 @@ MAX_OUTLETS = 4
 SLOTS = 7  # ax, ay, nx, ny, tx, ty, length
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def outlet_crossed(i, x, y, prm, off):
     for k in range(int(prm[off])):
         b = off + 1 + SLOTS * k

@@ -20,18 +20,18 @@ from numba import njit
 from .base import B, GAMMA, RHO0, Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tait_pressure(rho_i, prm):
     return prm[B] * ((rho_i / prm[RHO0]) ** prm[GAMMA] - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tait_pressure_clamped(rho_i, prm):
     p = prm[B] * ((rho_i / prm[RHO0]) ** prm[GAMMA] - 1.0)
     return p if p > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pressure_gradient(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     rho_i = rho[i]
     rho_j = rho[j]

@@ -24,7 +24,7 @@ from numba import njit
 from .base import C0, ETA2, FLUID, H, NU, Effect
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     vdotx = (vx[i] - vx[j]) * x_ij + (vy[i] - vy[j]) * y_ij
     if vdotx >= 0.0:
@@ -37,14 +37,14 @@ def monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind,
     return s * x_ij, s * y_ij, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def monaghan_fluid(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     if kind[j] != FLUID:
         return 0.0, 0.0, 0.0
     return monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def morris(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     rho_i = rho[i]
     rho_j = rho[j]

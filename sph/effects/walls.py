@@ -25,7 +25,7 @@ from .base import WALL, Effect
 from .density import continuity
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def liu_repulsion(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, x, y, vx, vy, rho, p, m, kind, prm, off):
     if kind[j] != WALL:
         return 0.0, 0.0, 0.0
