@@ -1,7 +1,7 @@
 """SPH throughput on the dam break: particle-steps per second, force passes per second, the
 exponent of cost per step against N, and the cost of single effects (ratios in the same run).
 
-    .venv/bin/python bench/bench_sph.py [--threads 2] [--steps 400] [--sizes 0.003,0.0015,0.00075]
+    .venv/bin/python bench/bench_sph.py [--threads 2] [--steps 400] [--sizes 0.004,0.0017,0.0008]
                                         [--preset modern] [--json out.json]
 
 Compile time is excluded (each variant is warmed up first). The machine is shared and noisy:
@@ -50,7 +50,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--steps", type=int, default=400)
-    ap.add_argument("--sizes", default="0.003,0.0015,0.00075", help="dx values [m]")
+    ap.add_argument("--sizes", default="0.004,0.0017,0.0008",
+                    help="dx values [m]: about 5 k, 20 k and 80 k particles, as issue 2 asks")
     ap.add_argument("--preset", default="modern")
     ap.add_argument("--effect-dx", type=float, default=0.0015, help="dx of the effect-cost runs")
     ap.add_argument("--json", default=None)

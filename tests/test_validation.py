@@ -91,13 +91,12 @@ def test_paper_dam_break_front(dam_paper):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 2's criteria, not met by the paper preset: its residual "
-                   "column drains far too slowly (about 57 % high at tau = 3). Cause (docs/sph.md): the "
-                   "paper's wall, a line of massless particles 2.6 mm apart with the central force of "
-                   "Eq. 6 cut off at r0 = 1.9 mm, is corrugated: a particle pressed on it meets a "
-                   "tangential resistance up to 0.9 times its normal load (test below), so the first "
-                   "fluid layer locks (v_y ~ 0 at the wall) and the column hangs on it; alpha = 0.01 "
-                   "still gives 49 %. Meeting it needs another wall than Table 1's. Strict, so meeting "
-                   "the criteria turns this red")
+                   "column drains too slowly (+51 % at tau = 2.7 over 1 s). Two causes, measured (docs/sph.md): "
+                   "alpha = 1.2 (an artificial viscosity of ~0.017 m^2/s, Re ~ 13) holds the whole column up, "
+                   "and a wedge of fluid a few particles thick clings to the massless wall under summation "
+                   "density with the clamped EOS. Neither a smooth wall (particles 1.3 mm apart: +48 %) nor "
+                   "alpha = 0.01 (+44 %), nor both (+44 %), nor an unclamped EOS (+33 %, front -26 %) meets it. "
+                   "Strict, so meeting the criteria turns this red")
 @pytest.mark.parametrize("which", ["dam_paper"])
 def test_dam_break_against_martin_moyce(which, request):
     """Surge front within 15 % of Martin & Moyce for T in [1, 3] (simulations run ahead of the
@@ -141,12 +140,13 @@ def _wall_grip(spacing, r0, D, load, n1=4.0, n2=2.0):
 
 
 def test_paper_wall_is_corrugated():
-    """The cause of the paper preset's shortfall, in isolation. With Table 1's wall spacing
-    (2.6 mm) wider than the cut-off r0 = dx/2 = 1.9 mm, the central forces of Eq. 6 from single wall
-    particles do not overlap into a smooth wall: a particle pressed on it (500 m/s^2: about the
-    1-2 kPa hydrostatic pressure on one particle of the column) sits in a groove between two wall
-    particles and needs a tangential force up to ~0.9 times the load to move along it, 50 times
-    gravity: a static-friction (no-slip) wall. Four times denser particles (D / 4, the same force
-    per length of wall) make it nearly smooth (< 0.1). Thresholds: half-way between the two."""
+    """A property of Table 1's wall, in isolation. With its wall spacing (2.6 mm) wider than the
+    cut-off r0 = dx/2 = 1.9 mm, the central forces of Eq. 6 from single wall particles do not
+    overlap into a smooth wall: a particle pressed on it (500 m/s^2: about the 1-2 kPa hydrostatic
+    pressure on one particle of the column) sits in a groove between two wall particles and needs a
+    tangential force up to ~0.9 times the load to move along it: a static-friction wall. Four times
+    denser particles (D / 4, the same force per length of wall) make it nearly smooth (< 0.1).
+    Thresholds: half-way between the two. (This is not what keeps the paper preset's column high:
+    with a smooth wall the column is as high; docs/sph.md.)"""
     assert _wall_grip(0.0026, 0.0019, 14.3, 500.0) > 0.5
     assert _wall_grip(0.00065, 0.0019, 14.3 / 4, 500.0) < 0.15
