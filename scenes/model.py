@@ -307,10 +307,10 @@ class CalmReachParams:
 class ConstantHeadInflowParams:
     """Water enters through the ``inlet`` opening named ``opening`` (a vertical side of the
     domain box, from the bed up to at least ``level``) so that the level beside it stays at
-    ``level``: an alternative to a replenishment tank. SPH closes the opening with wall particles
-    and, at every sampling time, gives every empty site of the zone's particle lattice (within
-    ``zone_width`` of it, below ``level``) a particle moving with the zone's mean horizontal
-    speed; VOF makes the opening a total-pressure inlet at the hydrostatic head of ``level``."""
+    ``level``: an alternative to a replenishment tank. SPH keeps the opening open and makes the
+    water within ``zone_width`` of it (at least the kernel support) a kinematic inflow buffer at
+    the hydrostatic pressure of the total head ``level`` and the velocity of the flow beside it
+    (sph.effects.inflow); VOF makes the opening a total-pressure inlet at the same head."""
     opening: str
     level: float = spec("m")
     zone_width: float = spec("m", 0.0, None, lo_open=True, default=2.0)

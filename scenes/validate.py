@@ -194,6 +194,10 @@ def _validate_effects(scene: Scene) -> None:
         if not lo < ch.level <= hi + 1e-9:
             _err(f"effects.constant_head_inflow.level: {ch.level:g} m; allowed: above the opening's bottom "
                  f"{lo:g} m and at most its top {hi:g} m")
+        support = 2.0 * scene.numerics.h_over_dx * scene.numerics.dx
+        if ch.zone_width < support:
+            _err(f"effects.constant_head_inflow.zone_width: {ch.zone_width:g} m; allowed: at least the "
+                 f"kernel support 2 h = {support:g} m (the fluid beside the buffer must see a full one)")
     rw = e.repulsive_wall
     if rw is not None and rw.n1 <= rw.n2:
         _err(f"effects.repulsive_wall.n1: {rw.n1:g} with n2 = {rw.n2:g}; allowed: n1 > n2 "

@@ -23,7 +23,7 @@ from typing import Callable
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .effects.base import (CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, GONE, H, INV_H, MAX_DEV, N_COMMON,
+from .effects.base import (BUFFER, CFL, DT_FIXED, DT_VISC, F_NORM, FLUID, GONE, H, INV_H, MAX_DEV, N_COMMON,
                            RHO0, SUPPORT2, VERLET_STEPS, W_NORM, C0, EXPANSION_GUARD, WALL, WALL_RHO_MIN,
                            Effect)
 from .kernels import KERNELS
@@ -294,6 +294,9 @@ def verlet_update(dt, euler, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, k
         rho[i] = r_new
         if kind[i] != FLUID:
             rho[i] = max(r_new, wall_floor)
+            if kind[i] == BUFFER:
+                # an inflow buffer particle: no forces act on it, it moves at its set velocity
+                x[i] += dt * vx[i]
         else:
             if euler:
                 u_new = vx[i] + dt * ax[i]
@@ -318,6 +321,8 @@ def symplectic_predict(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kin
     for i in prange(x.size):
         rho0_[i] = rho[i]
         rho[i] += half * drho[i]
+        if kind[i] == BUFFER:
+            x[i] += half * vx[i]
         if kind[i] == FLUID:
             vx0[i] = vx[i]
             vy0[i] = vy[i]
@@ -339,6 +344,8 @@ def symplectic_correct(dt, x, y, vx, vy, rho, vx0, vy0, rho0_, ax, ay, drho, kin
         rho[i] = rho0_[i] * (2.0 - eps) / (2.0 + eps)
         if kind[i] != FLUID:
             rho[i] = max(rho[i], wall_floor)
+            if kind[i] == BUFFER:
+                x[i] += half * vx[i]
         else:
             vx[i] = vx0[i] + dt * ax[i]
             vy[i] = vy0[i] + dt * ay[i]

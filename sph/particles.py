@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 from scenes import geometry as geo
 from scenes.model import Scene
 
-from .effects.base import FLUID, WALL
+from .effects.base import BUFFER, FLUID, WALL
 
 
 @dataclass
@@ -22,7 +22,7 @@ class Particles:
     vy: np.ndarray
     rho: np.ndarray
     m: np.ndarray
-    kind: np.ndarray   # int32: 0 fluid, 1 wall
+    kind: np.ndarray   # int32: 0 fluid, 1 wall, 3 inflow buffer
     pid: np.ndarray    # int64 identity, survives reordering
     wall_spacing: float
 
@@ -40,9 +40,8 @@ class Particles:
 
 
 def sph_walls(scene: Scene):
-    """The scene's walls, and for SPH the closures of constant-head inlets (sph.effects.inflow)."""
-    from .effects.inflow import inlet_closures
-    return geo.all_walls(scene.geometry) + inlet_closures(scene)
+    """The scene's walls (openings, constant-head inlets included, stay open)."""
+    return geo.all_walls(scene.geometry)
 
 
 def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:
@@ -141,5 +140,8 @@ def make_particles(scene: Scene, c0: float, support: float) -> Particles:
         rho[nf:] = hydrostatic_density(rho0, c0, gamma, g_abs, depth)
     m = np.concatenate([np.full(nf, rho0 * dx * dx), wall_masses(scene, walls, wall_spacing, massive)])
     kind = np.concatenate([np.full(nf, FLUID, np.int32), np.full(nw, WALL, np.int32)])
+    # the water beside a constant-head inlet starts as its inflow buffer (sph.effects.inflow)
+    from .effects.inflow import initial_buffer
+    kind[:nf][initial_buffer(scene, fp[:, 0], fp[:, 1])] = BUFFER
     return Particles(x=x, y=y, vx=vx, vy=vy, rho=rho, m=m, kind=kind,
                      pid=np.arange(nf + nw, dtype=np.int64), wall_spacing=wall_spacing)

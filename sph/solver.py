@@ -268,17 +268,20 @@ class Simulation:
         self.outflow_volume += vol
         return vol
 
-    def add_fluid(self, xy: np.ndarray, vel: np.ndarray, rho: float | None = None) -> None:
-        """Append fluid particles (positions, velocities) of the fluid's particle mass; their
-        volume is counted in ``inflow_volume``. They join the cell order at the next evaluation."""
+    def add_particles(self, xy: np.ndarray, vel: np.ndarray, rho: float | None = None, kind: int = P.FLUID,
+                      mass: float | None = None, count_inflow: bool = True) -> None:
+        """Append particles (positions, velocities) of ``kind`` (fluid by default) with the fluid's
+        particle mass; with ``count_inflow`` their volume is counted in ``inflow_volume``. They
+        join the cell order at the next evaluation."""
         k = len(xy)
         if k == 0:
             return
         rho_new = self.scene.fluid.rho0 if rho is None else rho
-        m_new = float(self.m[self.kind == P.FLUID][0]) if (self.kind == P.FLUID).any() else \
-            rho_new * self.num.dx**2
+        if mass is None:
+            mass = float(self.m[self.kind == P.FLUID][0]) if (self.kind == P.FLUID).any() else \
+                self.scene.fluid.rho0 * self.num.dx**2
         new = {"x": xy[:, 0], "y": xy[:, 1], "vx": vel[:, 0], "vy": vel[:, 1], "rho": np.full(k, rho_new),
-               "m": np.full(k, m_new), "kind": np.full(k, P.FLUID, self.kind.dtype),
+               "m": np.full(k, mass), "kind": np.full(k, kind, self.kind.dtype),
                "pid": self.next_pid + np.arange(k, dtype=self.pid.dtype), "cell": np.zeros(k, self.cell.dtype),
                "vx0": vel[:, 0], "vy0": vel[:, 1], "rho0": np.full(k, rho_new), "p": np.zeros(k),
                "ax": np.zeros(k), "ay": np.zeros(k), "drho": np.zeros(k)}
@@ -286,7 +289,8 @@ class Simulation:
             setattr(self, name, np.concatenate([getattr(self, name), new[name].astype(getattr(self, name).dtype)]))
         self.next_pid += k
         self._resize_scratch()
-        self.inflow_volume += k * m_new / self.scene.fluid.rho0
+        if count_inflow:
+            self.inflow_volume += k * mass / self.scene.fluid.rho0
 
     # ------------------------------------------------------------------------------------------
     def save_checkpoint(self, path) -> None:

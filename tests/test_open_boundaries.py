@@ -112,8 +112,9 @@ def test_constant_head_inflow_holds_the_level_against_a_drain_and_counts_the_vol
     levels = []
 
     def zone_level(s):
-        fl = (s.kind == FLUID) & (s.x < 0.1)
-        levels.append((s.t, float(s.y[fl].max()) + 0.01))   # surface: dx/2 above the top particle
+        # beside the buffer (x < 0.1 m): the fluid's surface, dx/2 above its top particle
+        fl = (s.kind == FLUID) & (s.x >= 0.1) & (s.x < 0.2)
+        levels.append((s.t, float(s.y[fl].max()) + 0.01))
 
     sim.run(events=np.arange(0.02, 1.5 + 1e-9, 0.02), observers=[zone_level])
     t, lv = np.array(levels).T
@@ -131,4 +132,21 @@ def test_constant_head_inflow_needs_an_inlet():
     d = headed_box()
     d["effects"]["constant_head_inflow"]["opening"] = "air"
     with pytest.raises(SceneError, match="constant_head_inflow.opening"):
+        scene_from_dict(d)
+
+
+def test_constant_head_buffer_is_open_and_at_least_one_kernel_support_wide():
+    """The inlet stays open (no wall particles on it); the water within zone_width of it starts
+    as the buffer; a zone narrower than the kernel support (2 h = 0.06 m here) is refused."""
+    from scenes import SceneError
+    from sph.effects.base import BUFFER, WALL
+    sim = Simulation(scene_from_dict(headed_box()))
+    walls = sim.kind == WALL
+    on_inlet = walls & (sim.x <= 0.0 + 1e-9) & (sim.y > 0.0) & (sim.y < 0.6)
+    assert not on_inlet.any()
+    buf = sim.kind == BUFFER
+    assert buf.any() and sim.x[buf].max() < 0.1 and sim.x[buf].min() > 0.0
+    d = headed_box()
+    d["effects"]["constant_head_inflow"]["zone_width"] = 0.05
+    with pytest.raises(SceneError, match="constant_head_inflow.zone_width: 0.05 m"):
         scene_from_dict(d)

@@ -106,3 +106,36 @@ def test_short_sph_run_starts_hydrostatic_and_flows_under_the_gate(short_run):
     # no water reached the outlet yet, and SPH mass is exact
     assert meta["volume_balance"]["outflow"] == 0.0
     assert meta["mass_final"] == pytest.approx(meta["mass_initial"], rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def constant_head_run(tmp_path_factory):
+    from sph.output import run_sph
+    sc = load_scene("sluice_gate", preset="constant_head",
+                    overrides=["numerics.dx=0.5", "numerics.end_time=6.0", "numerics.checkpoint_interval=0",
+                               "effects.constant_head_inflow.zone_width=2.0"])
+    out = tmp_path_factory.mktemp("sluice_ch") / "sph"
+    meta = run_sph(sc, out, quiet=True)
+    return sc, out, meta
+
+
+def test_constant_head_inflow_feeds_the_sluice(constant_head_run):
+    """The constant-head preset in SPH at the paper's dx = 0.5 m, 6 s. The gate's drawdown wave
+    reaches the inlet after L / sqrt(g d) = 41 m / 11.3 m/s = 3.6 s. From then on the buffer feeds
+    the reservoir. The run stays clean, the volume bookkeeping is exact, and the inflow is a real
+    share of the gate's outflow."""
+    sc, out, meta = constant_head_run
+    assert meta["status"] == "ok"
+    vb = meta["volume_balance"]
+    # SPH mass is exact: in the domain = initial + inflow - outflow, to round-off
+    assert meta["mass_final"] == pytest.approx(meta["mass_initial"] + sc.fluid.rho0 * (vb["inflow"] - vb["outflow"]),
+                                               rel=1e-12)
+    sec = sluice.read_sections(out)
+    gate = float(sluice.accumulated(sec["x61"])[-1])
+    # by 6 s the inlet has delivered over a third of what left through the gate (measured: 76 of
+    # 148 m^2, 51 %; session 3's refilled zone, which did not move its water, fed 11 % by 5.5 s)
+    assert vb["inflow"] > 0.35 * gate, (vb["inflow"], gate)
+    # and the reservoir (x = 40 m) stays within 2.5 m of its 13 m depth (measured 11.3-13.4 m):
+    # the buffer holds the head, the rest is the drawdown wave
+    d40 = sec["x40"]["depth"]
+    assert abs(d40 - 13.0).max() < 2.5, d40.min()

@@ -48,3 +48,36 @@ def test_sequent_depth_against_belanger(hydraulics):
 def test_issue_windows_for_cd_and_v1(hydraulics):
     j = hydraulics["jet"]
     assert j["Cd_in_range"] and j["V1_in_range"]
+
+
+@pytest.fixture(scope="module")
+def constant_head(tmp_path_factory):
+    from compare import sluice
+    from scenes import load_scene
+    out = tmp_path_factory.mktemp("sluice_ch") / "sph"
+    r = run_cli("run", "sluice_gate", "--preset", "constant_head", "--out", str(out), "--quiet", timeout=3600)
+    assert r.returncode == 0, r.stderr
+    return load_scene("sluice_gate", preset="constant_head"), sluice.read_sections(out), \
+        json.loads((out / "meta.json").read_text())
+
+
+def test_constant_head_reservoir_rings_at_its_quarter_wave_period(constant_head):
+    """With the total head held at x = 20 m and the gate opened at once, the 41 m reservoir is a
+    quarter-wave resonator: a fixed level at the inlet, a nearly closed end at the gate. Its
+    period is T = 4 L / sqrt(g d) = 4 x 41 / sqrt(9.81 x 13) = 14.5 s. VOF's total-pressure inlet
+    rings the same way (docs/sluice.md). The depth at x = 40 m falls to its first minimum and
+    rises to the next maximum half a period later. Tolerance: 20 %, as the samples are 0.05 s
+    apart but the extremes are flat and the depth falls by up to 2 m, which slows the wave."""
+    import numpy as np
+    sc, sec, meta = constant_head
+    assert meta["status"] == "ok"
+    t, d = sec["x40"]["t"], sec["x40"]["depth"]
+    first = (t > 1.0) & (t < 9.0)
+    t_min = t[first][np.argmin(d[first])]
+    later = (t > t_min) & (t < t_min + 12.0)
+    t_max = t[later][np.argmax(d[later])]
+    period = 2.0 * (t_max - t_min)
+    expect = 4.0 * (61.0 - 20.0) / np.sqrt(9.81 * 13.0)
+    assert abs(period / expect - 1.0) < 0.2, (t_min, t_max, period, expect)
+    # the head is held: the depth swings about the initial 13 m, it does not drain away
+    assert abs(float(np.mean(d[t > 2.0])) - 13.0) < 1.0, float(np.mean(d[t > 2.0]))

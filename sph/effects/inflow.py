@@ -1,91 +1,135 @@
-"""Constant-head inflow: the level beside an inlet opening is held at a given elevation.
+"""Constant-head inflow: an open inlet with a kinematic inflow buffer that holds the total head.
 
-The inlet opening (a vertical side of the domain box, from the bed up) is closed for SPH by wall
-particles (:func:`inlet_closures`), and the zone of width ``zone_width`` beside it is a reservoir
-of unlimited supply: at every event (sampling time) every site of the zone's lattice below
-``level`` (columns dx apart from the opening, rows dx apart from the bed; the free surface of such
-a lattice lies dx/2 above its top row) is refilled: the zone's deficit of particles against its
-sites is made up at the emptiest sites (none closer than 0.9 dx to a particle), moving at the
-zone's mean horizontal velocity. The added volume is counted (``Simulation.inflow_volume``), so mass
-bookkeeping stays exact. Between events the level falls by at most the drawdown of one sampling
-interval (about q dt_sample / zone_width: 0.4 m for q = 16 m^2/s, 0.05 s and 2 m), so the head is
-constant to that accuracy. An alternative to a replenishment tank (issue 4), of the kind of the
-inflow buffers of Federico et al. (2012), doi:10.1016/j.euromechflu.2012.02.002, simplified to
-top-ups at events.
+The inlet opening (a vertical side of the domain box, from the bed up) is open. The ``zone_width``
+beside it is an inflow buffer, in the manner of Federico et al. (2012), Eur. J. Mech. B 34:35,
+doi:10.1016/j.euromechflu.2012.02.002, and of the buffers of Tafuni et al. (2018), Comput.
+Methods Appl. Mech. Eng. 342:604, doi:10.1016/j.cma.2018.08.004, with the velocity taken from
+the flow and the pressure prescribed. These are the conditions of VOF's total-pressure inlet with
+``pressureInletOutletVelocity``:
+
+- Buffer particles (kind ``BUFFER``) feel no force. In the compiled update they move at their
+  set velocity (u_b, 0), on the rows of the fluid lattice. Their density is that of still water
+  below the static level eta_b, rho = rho0 (1 + rho0 g (eta_b - y) / B)^(1/gamma), so the fluid
+  beside them meets the pressure of a reservoir at that level. They take part in the fluid's
+  pressure and continuity sums; they are excluded from diffusion and viscosity, like walls.
+- At every event (sampling time):
+  - the buffer velocity is the depth-mean velocity of the fluid strip just downstream, never
+    outwards (zero gradient);
+  - the static level is the total head minus the velocity head, eta_b = level - u_b^2 / (2 g),
+    so the water enters from rest at the head ``level``;
+  - buffer particles that crossed the zone's downstream edge become fluid, and their volume is
+    counted (``Simulation.inflow_volume``), so the mass bookkeeping stays exact;
+  - each row of the buffer is refilled at the open end, one lattice spacing upstream of its
+    last particle, so the buffer's spacing stays dx;
+  - fluid that flowed back into the zone is taken into the buffer, and its volume is counted
+    back out.
+- The dynamic-boundary wall particles within a kernel support of the buffer get the hydrostatic
+  density of eta_b at every event. A wall particle's continuity density cannot follow a particle
+  born inside its support. Each newcomer carried away lowers it by m W, and the floor at rho0
+  clips that loss but not the next gain. Session 3 measured the resulting ratchet: the bed under
+  a buffer reached 1.35 rho0 by 5 s and threw the water off it.
+
+Between events the buffer advances by u_b dt_sample (0.1 m at 2 m/s and 0.05 s, below dx = 0.25
+m), so refilling at events keeps it full.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from scenes.model import LineTo, Side, Wall
-
-from .base import FLUID, Effect
+from .base import B, BUFFER, FLUID, GAMMA, RHO0, WALL, Effect
 
 
 def _inlet(scene, params):
     return [op for op in scene.geometry.openings if op.name == params.opening][0]
 
 
-def inlet_closures(scene) -> tuple[Wall, ...]:
-    """SPH walls along the constant-head inlet, solid outside the domain."""
+def buffer_geometry(scene, params) -> tuple[float, float, float]:
+    """(x_in, sign, bed): the inlet's x, the inflow direction (+1: into +x), the opening's bottom."""
+    op = _inlet(scene, params)
+    x_in = op.start[0]
+    sign = 1.0 if abs(x_in - scene.geometry.domain.lower[0]) < 1e-9 else -1.0
+    return x_in, sign, min(op.start[1], op.end[1])
+
+
+def initial_buffer(scene, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Mask of the initial fluid particles that start as the inflow buffer (within zone_width of
+    the inlet, below its level)."""
     ch = scene.effects.constant_head_inflow
     if ch is None:
-        return ()
-    op = _inlet(scene, ch)
-    (x0, _), _ = scene.geometry.domain.lower, scene.geometry.domain.upper
-    lo, hi = sorted((op.start[1], op.end[1]))
-    x = op.start[0]
-    # travel upwards: on the left side the solid (x < x0) lies on the left of travel
-    side = Side.left if abs(x - x0) < 1e-9 else Side.right
-    return (Wall(name=f"{op.name}_closure", start=(x, lo), segments=(LineTo(to=(x, hi)),), side=side),)
+        return np.zeros(len(x), bool)
+    x_in, sign, bed = buffer_geometry(scene, ch)
+    s = sign * (x - x_in)
+    return (s >= 0.0) & (s < ch.zone_width) & (y >= bed)
+
+
+def _hydrostatic(sim, eta, y):
+    prm = sim.prm
+    g = float(np.hypot(*sim.scene.fluid.g))
+    depth = np.clip(eta - y, 0.0, None)
+    return prm[RHO0] * (1.0 + prm[RHO0] * g * depth / prm[B]) ** (1.0 / prm[GAMMA])
 
 
 def constant_head_inflow(params) -> Effect:
     state = {}
 
-    def zone(sim):
-        """Fixed at the first event: the zone's centre, half width and lattice sites below the
-        level (columns dx apart from the opening, rows bed + (k + 1/2) dx)."""
-        if not state:
-            dx = sim.num.dx
-            op = _inlet(sim.scene, params)
-            x_in, bed = op.start[0], min(op.start[1], op.end[1])
-            n = max(1, int(round(params.zone_width / dx)))
-            sign = 1.0 if abs(x_in - sim.scene.geometry.domain.lower[0]) < 1e-9 else -1.0
-            cols = x_in + sign * (np.arange(n) + 0.5) * dx
-            rows = bed + (np.arange(int(np.floor((params.level - bed) / dx + 1e-9))) + 0.5) * dx
-            X, Y = np.meshgrid(cols, rows)
-            state.update(centre=cols.mean(), half=(cols.max() - cols.min()) / 2 + dx / 2,
-                         sites=np.column_stack([X.ravel(), Y.ravel()]))
-        return state["centre"], state["half"], state["sites"]
-
-    def refill(sim) -> None:
-        dx = sim.num.dx
-        centre, half, sites = zone(sim)
-        beside = (sim.kind == FLUID) & (np.abs(sim.x - centre) <= half)
-        # the zone holds as many particles below the level as its lattice has sites: the deficit
-        # is refilled at the emptiest sites (largest distance to any particle, at least 0.9 dx),
-        # wherever the flow opened them (holes, a film on the closure wall); counting first keeps
-        # a disordered zone, whose spacing fluctuates about dx, from being over-packed
-        from scipy.spatial import cKDTree
-        deficit = len(sites) - int(np.count_nonzero(beside & (sim.y < params.level)))
-        if deficit <= 0:
-            return
-        d, _ = cKDTree(np.column_stack([sim.x, sim.y])).query(sites)
-        order = np.argsort(-d)
-        pick = order[d[order] >= 0.9 * dx][:deficit]
-        if len(pick) == 0:
-            return
-        pts = sites[pick]
-        # new water moves on with the zone's mean horizontal speed: supply, not water at rest
-        # that the flow must first accelerate (that would need a mound above the level)
-        u = float(sim.vx[beside].mean()) if beside.any() else 0.0
-        vel = np.column_stack([np.full(len(pts), u), np.zeros(len(pts))])
-        sim.add_fluid(pts, vel)
+    def event(sim) -> None:
+        scene, dx = sim.scene, sim.num.dx
+        rho0 = scene.fluid.rho0
+        g = float(np.hypot(*scene.fluid.g))
+        x_in, sign, bed = buffer_geometry(scene, params)
+        width = params.zone_width
+        support = sim.num.support
+        m_fluid = float(sim.m[sim.kind == BUFFER][0]) if (sim.kind == BUFFER).any() else rho0 * dx * dx
+        s = sign * (sim.x - x_in)                      # distance into the domain
+        # 1. buffer particles past the zone become fluid; fluid that flowed back into it, buffer
+        out = (sim.kind == BUFFER) & (s >= width)
+        sim.kind[out] = FLUID
+        sim.inflow_volume += float(sim.m[out].sum()) / rho0
+        back = (sim.kind == FLUID) & (s < width) & (s >= 0.0)
+        sim.kind[back] = BUFFER
+        sim.inflow_volume -= float(sim.m[back].sum()) / rho0
+        # 2. velocity: the depth mean of the fluid strip beside the zone (zero gradient), inwards
+        strip = (sim.kind == FLUID) & (s >= width) & (s < width + support)
+        vol = sim.m[strip] / sim.rho[strip]
+        u_b = max(0.0, sign * float(np.sum(vol * sim.vx[strip]) / vol.sum())) if strip.any() else 0.0
+        # 3. static level: the total head minus the velocity head
+        eta = params.level - u_b * u_b / (2.0 * g)
+        state.update(u_b=u_b, eta=eta)
+        buf = sim.kind == BUFFER
+        # buffer water above the level is released as fluid (the head fell)
+        high = buf & (sim.y > eta)
+        sim.kind[high] = FLUID
+        sim.inflow_volume += float(sim.m[high].sum()) / rho0
+        buf &= ~high
+        # 4. refill each row at the open end, one spacing upstream of its last particle
+        rows = bed + (np.arange(int(np.floor((eta - bed) / dx + 1e-9))) + 0.5) * dx
+        new_s, new_y = [], []
+        sb, yb = s[buf], sim.y[buf]
+        for y_row in rows:
+            in_row = np.abs(yb - y_row) < 0.5 * dx
+            first = float(sb[in_row].min()) if in_row.any() else width - 0.5 * dx + dx
+            k = np.arange(1, int(np.floor((first - 0.25 * dx) / dx)) + 1)
+            new_s.extend(first - k * dx)
+            new_y.extend(np.full(len(k), y_row))
+        if new_s:
+            xy = np.column_stack([x_in + sign * np.array(new_s), np.array(new_y)])
+            sim.add_particles(xy, np.zeros_like(xy), kind=BUFFER, mass=m_fluid, count_inflow=False)
+        # 5. the buffer's state: velocity (sign u_b, 0), still water's density below eta
+        buf = sim.kind == BUFFER
+        sim.vx[buf] = sign * u_b
+        sim.vy[buf] = 0.0
+        sim.vx0[buf] = sign * u_b
+        sim.vy0[buf] = 0.0
+        sim.rho[buf] = sim.rho0[buf] = _hydrostatic(sim, eta, sim.y[buf])
+        # 6. dynamic-boundary walls beside the buffer: hydrostatic too (no continuity ratchet)
+        s = sign * (sim.x - x_in)
+        near = (sim.kind == WALL) & (s < width + support) & (sim.y < eta + support)
+        sim.rho[near] = sim.rho0[near] = np.maximum(_hydrostatic(sim, eta, sim.y[near]), rho0)
 
     return Effect(
         name="constant_head_inflow",
-        summary="refill every empty lattice site of the zone beside an inlet below `level` at every event; count the volume",
-        reference="project's construction; cf. Federico et al. (2012) doi:10.1016/j.euromechflu.2012.02.002",
-        on_event=refill,
+        summary="open inlet: a kinematic buffer at the flow's velocity and the hydrostatic pressure of level - u^2/2g",
+        reference="after Federico et al. (2012) doi:10.1016/j.euromechflu.2012.02.002; "
+                  "Tafuni et al. (2018) doi:10.1016/j.cma.2018.08.004",
+        on_event=event,
     )
