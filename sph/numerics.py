@@ -25,6 +25,7 @@ class SphNumerics:
     particle_mass: float
     n_fluid: int
     n_wall: int
+    n_buffer: int        # inflow buffer particles (sph.effects.inflow); fluid once they enter
     wall_spacing: float
     dt_limits: dict
     dt_binding: str
@@ -95,7 +96,8 @@ def derive(scene: Scene, particles=None) -> SphNumerics:
     return SphNumerics(
         dx=n.dx, h=h, support=support, kernel=kern.name, reference_speed=ref, c0=c0,
         B=scene.fluid.rho0 * c0 * c0 / gamma, particle_mass=scene.fluid.rho0 * n.dx * n.dx,
-        n_fluid=particles.n_fluid, n_wall=particles.n_wall, wall_spacing=particles.wall_spacing,
+        n_fluid=particles.n_fluid, n_wall=particles.n_wall, n_buffer=particles.n_buffer,
+        wall_spacing=particles.wall_spacing,
         dt_limits=limits, dt_binding=binding, dt=dt,
         estimated_steps=int(math.ceil(n.end_time / dt)),
         estimated_memory_mb=n_total * BYTES_PER_PARTICLE / 1e6, warnings=tuple(warnings))

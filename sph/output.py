@@ -3,7 +3,7 @@
 The output folder holds, when complete:
 
 - ``particles.pvd`` and ``particles/particles_NNNN.vtu`` (meshio): position, velocity, gauge
-  pressure (Tait p, 0 at rho0, as the paper's), density, kind (0 fluid, 1 wall), id;
+  pressure (Tait p, 0 at rho0, as the paper's), density, kind (0 fluid, 1 wall, 3 inflow buffer), id;
 - ``sections.csv`` (t, section, x, depth, mean_u, max_u, q), ``probes.csv`` (t, probe, x, y, phi,
   u, v, p), ``fronts.csv`` (t, front, x), sampled every ``outputs.sample_interval``;
 - ``meta.json``: status, resolved scene, derived numerics, the effects that ran (with equation and
@@ -279,7 +279,8 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             "code_version": code_version(),
             "python": platform.python_version(),
             "threads": threads(),
-            "particles": {"fluid": sim.num.n_fluid, "wall": sim.num.n_wall, "total": sim.x.size},
+            "particles": {"fluid": sim.num.n_fluid, "wall": sim.num.n_wall, "inflow_buffer": sim.num.n_buffer,
+                          "total": sim.x.size},
             "steps": st.steps,
             "t_end": st.t,
             "dt_min": st.dt_min if st.steps else None,

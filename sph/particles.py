@@ -38,6 +38,10 @@ class Particles:
     def n_wall(self) -> int:
         return int(np.count_nonzero(self.kind == WALL))
 
+    @property
+    def n_buffer(self) -> int:
+        return int(np.count_nonzero(self.kind == BUFFER))
+
 
 def sph_walls(scene: Scene):
     """The scene's walls (openings, constant-head inlets included, stay open)."""

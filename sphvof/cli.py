@@ -46,7 +46,9 @@ def cmd_check(args) -> int:
     print(f"  kernel         : {num.kernel}, dx = {num.dx:g} m, h = {num.h:.4g} m, support = {num.support:.4g} m")
     print(f"  c0             : {num.c0:.4g} m/s (reference speed {num.reference_speed:.4g} m/s), B = {num.B:.4g} Pa")
     print(f"  particle mass  : {num.particle_mass:.4g} kg/m (per unit width)")
-    print(f"  particles      : {num.n_fluid} fluid + {num.n_wall} wall = {num.n_fluid + num.n_wall}")
+    buffer = f" + {num.n_buffer} inflow buffer" if num.n_buffer else ""
+    print(f"  particles      : {num.n_fluid} fluid + {num.n_wall} wall{buffer} = "
+          f"{num.n_fluid + num.n_wall + num.n_buffer}")
     for name, val in num.dt_limits.items():
         mark = "  <- binds" if name == num.dt_binding else ""
         print(f"  dt limit {name:<9}: {val:.4g} s{mark}")
