@@ -13,9 +13,13 @@ from pathlib import Path
 
 import meshio
 import numpy as np
+import pytest
 
-ARGS = ["-m", "sphvof", "run", "dam_break", "--set", "numerics.dx=0.008", "--set", "numerics.end_time=0.3",
-        "--set", "numerics.checkpoint_interval=0.1", "--quiet"]
+DAM_BREAK = ["-m", "sphvof", "run", "dam_break", "--set", "numerics.dx=0.008", "--set", "numerics.end_time=0.3",
+             "--set", "numerics.checkpoint_interval=0.1", "--quiet"]
+# the constant-head sluice: the inflow buffer's event hook adds, releases and absorbs particles
+CONSTANT_HEAD = ["-m", "sphvof", "run", "sluice_gate", "--preset", "constant_head", "--set", "numerics.dx=0.5",
+                 "--set", "numerics.end_time=4.0", "--set", "numerics.checkpoint_interval=1.0", "--quiet"]
 
 
 def _env():
@@ -24,7 +28,9 @@ def _env():
     return env
 
 
-def test_killed_run_resumes_to_the_same_result(tmp_path):
+@pytest.mark.parametrize("ARGS", [DAM_BREAK, CONSTANT_HEAD], ids=["dam_break", "constant_head"])
+def test_killed_run_resumes_to_the_same_result(tmp_path, ARGS):
+    end = float(next(a for a in ARGS if a.startswith("numerics.end_time=")).split("=")[1])
     a, b = tmp_path / "a", tmp_path / "b"
     subprocess.run([sys.executable, *ARGS, "--out", str(a)], check=True, env=_env())
     proc = subprocess.Popen([sys.executable, *ARGS, "--out", str(b)], env=_env())
@@ -39,7 +45,7 @@ def test_killed_run_resumes_to_the_same_result(tmp_path):
     subprocess.run([sys.executable, *ARGS, "--out", str(b), "--resume"], check=True, env=_env())
     meta = json.loads((b / "meta.json").read_text())
     assert meta["resumed_at"], "the second run did not resume"
-    assert 0.0 < meta["resumed_at"][0] < 0.3
+    assert 0.0 < meta["resumed_at"][0] < end
     assert not (tmp_path / ".b.partial").exists()
     for name in ("sections.csv", "probes.csv", "fronts.csv", "volumes.csv"):
         assert (a / name).read_text() == (b / name).read_text(), name
