@@ -6,8 +6,9 @@ constant of its closure), and one ``prange`` loop is built around it. The effect
 functions are ``@njit(inline="always")``: numba inlines them at IR level, so the loop is one body,
 as fast as the same terms written out by hand (3.92 against 3.87 ms per force pass at 26 k
 particles; as plain calls, each with its tuple return and error-status check, 4.95 ms). An effect
-the scene does not name is never referenced, so it is neither compiled nor evaluated. Parameter values live in the
-float64 vector ``prm`` (slots in :mod:`sph.effects.base`), so a parameter sweep never recompiles.
+the scene does not name is never referenced, so it is neither compiled nor evaluated. Parameter
+values live in the float64 vector ``prm`` (slots in :mod:`sph.effects.base`), so a parameter
+sweep never recompiles.
 Built loops are memoised by their structure key.
 
 The time loop itself (:func:`Compiled.advance`) is compiled too: between two output or sampling

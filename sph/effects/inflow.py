@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import B, BUFFER, FLUID, GAMMA, RHO0, WALL, Effect
+from .base import BUFFER, FLUID, WALL, Effect
 
 
 def _inlet(scene, params):
@@ -63,15 +63,14 @@ def initial_buffer(scene, x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def _hydrostatic(sim, eta, y):
-    prm = sim.prm
-    g = float(np.hypot(*sim.scene.fluid.g))
-    depth = np.clip(eta - y, 0.0, None)
-    return prm[RHO0] * (1.0 + prm[RHO0] * g * depth / prm[B]) ** (1.0 / prm[GAMMA])
+    """Still water's density at the heights y below the level eta (the initial state's formula)."""
+    from ..particles import hydrostatic_density   # sph.particles imports this module
+    scene = sim.scene
+    return hydrostatic_density(scene.fluid.rho0, sim.num.c0, scene.effects.tait_eos.gamma,
+                               float(np.hypot(*scene.fluid.g)), eta - y)
 
 
 def constant_head_inflow(params) -> Effect:
-    state = {}
-
     def event(sim) -> None:
         scene, dx = sim.scene, sim.num.dx
         rho0 = scene.fluid.rho0
@@ -94,7 +93,6 @@ def constant_head_inflow(params) -> Effect:
         u_b = max(0.0, sign * float(np.sum(vol * sim.vx[strip]) / vol.sum())) if strip.any() else 0.0
         # 3. static level: the total head minus the velocity head
         eta = params.level - u_b * u_b / (2.0 * g)
-        state.update(u_b=u_b, eta=eta)
         buf = sim.kind == BUFFER
         # buffer water above the level is released as fluid (the head fell)
         high = buf & (sim.y > eta)
@@ -107,7 +105,7 @@ def constant_head_inflow(params) -> Effect:
         sb, yb = s[buf], sim.y[buf]
         for y_row in rows:
             in_row = np.abs(yb - y_row) < 0.5 * dx
-            first = float(sb[in_row].min()) if in_row.any() else width - 0.5 * dx + dx
+            first = float(sb[in_row].min()) if in_row.any() else width + 0.5 * dx
             k = np.arange(1, int(np.floor((first - 0.25 * dx) / dx)) + 1)
             new_s.extend(first - k * dx)
             new_y.extend(np.full(len(k), y_row))
