@@ -141,8 +141,9 @@ class Simulation:
         if scene.effects.summation_density is not None:
             # summation on the initial lattice must give rho0 exactly, or the bulk starts with a
             # spurious pressure (0.34 % density = 2 kPa for the paper's dam break)
-            fl = self.particles.kind == P.FLUID
-            self.particles.m[fl] = scene.fluid.rho0 / lattice_kernel_sum(self.kernel, h, n.dx)
+            # (the inflow buffer's water too: it becomes fluid and enters the fluid's sums)
+            water = np.isin(self.particles.kind, (P.FLUID, P.BUFFER))
+            self.particles.m[water] = scene.fluid.rho0 / lattice_kernel_sum(self.kernel, h, n.dx)
         self.num = derive(scene, self.particles)
         self.compiled = C.compose(self.kernel.name, self.effects, eos_function(scene.effects.tait_eos),
                                   with_summation=scene.effects.summation_density is not None,
