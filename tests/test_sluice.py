@@ -112,8 +112,7 @@ def test_short_sph_run_starts_hydrostatic_and_flows_under_the_gate(short_run):
 def constant_head_run(tmp_path_factory):
     from sph.output import run_sph
     sc = load_scene("sluice_gate", preset="constant_head",
-                    overrides=["numerics.dx=0.5", "numerics.end_time=6.0", "numerics.checkpoint_interval=0",
-                               "effects.constant_head_inflow.zone_width=2.0"])
+                    overrides=["numerics.dx=0.5", "numerics.end_time=6.0", "numerics.checkpoint_interval=0"])
     out = tmp_path_factory.mktemp("sluice_ch") / "sph"
     meta = run_sph(sc, out, quiet=True)
     return sc, out, meta
