@@ -77,7 +77,12 @@ def test_constant_head_reservoir_rings_at_its_quarter_wave_period(constant_head)
     later = (t > t_min) & (t < t_min + 12.0)
     t_max = t[later][np.argmax(d[later])]
     period = 2.0 * (t_max - t_min)
-    expect = 4.0 * (61.0 - 20.0) / np.sqrt(9.81 * 13.0)
+    # L: inlet to gate lip; d: the held level above the bed, both from the scene
+    ch = sc.effects.constant_head_inflow
+    inlet = next(op for op in sc.geometry.openings if op.name == ch.opening)
+    length = sc.geometry.radial_gates[0].sill_x - inlet.start[0]
+    depth = ch.level - min(inlet.start[1], inlet.end[1])
+    expect = 4.0 * length / np.sqrt(abs(sc.fluid.g[1]) * depth)
     assert abs(period / expect - 1.0) < 0.2, (t_min, t_max, period, expect)
     # the head is held: the depth swings about the initial 13 m, it does not drain away
     assert abs(float(np.mean(d[t > 2.0])) - 13.0) < 1.0, float(np.mean(d[t > 2.0]))
