@@ -80,7 +80,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
             (tmp / sub).mkdir()
         # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution
         write_foam_file(tmp / "system/controlDict",   # replaced below, with the patches
-                        dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, dz)))
+                        dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, st.keep, dz)))
         write_foam_file(tmp / "system/fvSchemes", dicts.fv_schemes())
         write_foam_file(tmp / "system/fvSolution", dicts.fv_solution())
         kinds = meshing.write_msh(st, tmp / "mesh.msh", dz)
@@ -120,7 +120,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
                 inlet_values[name] = dicts.inlet_face_values(scene, fc, face_h, eta)
                 inlet_levels[name] = eta
 
-        files = dicts.case_files(scene, grid, dz, cell, kinds, alpha, U, inlet_values)
+        files = dicts.case_files(scene, grid, st.keep, dz, cell, kinds, alpha, U, inlet_values)
         for rel, data in files.items():
             if rel in ("system/fvSchemes", "system/fvSolution"):
                 continue   # already written

@@ -143,15 +143,63 @@ def gravity(scene: Scene) -> dict:
 # ----------------------------------------------------------------------------------------------
 # function objects from the scene's outputs
 # ----------------------------------------------------------------------------------------------
-def _rows_in(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    return centres[(centres >= lo - 1e-12) & (centres <= hi + 1e-12)]
+def open_runs(open_: np.ndarray) -> list[tuple[int, int]]:
+    """[(a, b)): the index ranges of the contiguous True runs of a 1-D mask."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], open_.astype(np.int8), [0]])))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
 
 
-def function_objects(scene: Scene, grid: Grid, dz: float, open_patches: tuple[str, ...] = ()) -> dict:
+def line_parts(name: str, axis: str, fixed: float, along: np.ndarray, open_: np.ndarray,
+               z: float) -> list[tuple[str, dict]]:
+    """(name, dict) sets that sample the points ``along`` (cell-centre coordinates in ``axis``,
+    the other coordinate ``fixed``) where ``open_`` is True: one `uniform` line per contiguous
+    run of open cells, named NAME_partK (:func:`part_name`). A `uniform` line in v1912 stops
+    where it first leaves the mesh and never re-enters it (a section through the sluice's baffle
+    read its bottom hole only), so no line crosses a solid. A run of one cell is a one-point
+    `cloud`. (Clouds of every point would do the same, but foamlib takes minutes to parse a
+    controlDict with thousands of points.)"""
+    out = []
+    for k, (a, b) in enumerate(open_runs(open_)):
+        def point(c):
+            return [fixed, float(c), z] if axis == "y" else [float(c), fixed, z]
+        if b - a == 1:
+            d = {"type": v1912.POINT_SET_TYPE, "axis": axis, "points": [point(along[a])]}
+        else:
+            d = {"type": v1912.LINE_SET_TYPE, "axis": axis, "start": point(along[a]),
+                 "end": point(along[b - 1]), "nPoints": b - a}
+        out.append((part_name(name, k), d))
+    return out
+
+
+def part_name(name: str, k: int) -> str:
+    return f"{name}_part{k}"
+
+
+def _row_range(grid: Grid, y_min, y_max) -> np.ndarray:
+    """Row indices whose centres lie in [y_min, y_max] (None: the domain's bound)."""
+    y_top = grid.y0 + grid.ny * grid.hy
+    lo = grid.y0 if y_min is None else y_min
+    hi = y_top if y_max is None else y_max
+    return np.flatnonzero((grid.yc >= lo - 1e-12) & (grid.yc <= hi + 1e-12))
+
+
+def _column_at(grid: Grid, keep: np.ndarray, x: float) -> np.ndarray:
+    """keep of the cell column containing x; on a face between two columns, cells kept on both
+    sides (a point on a wall face may not be found in the mesh)."""
+    f = (x - grid.x0) / grid.hx
+    i = int(np.clip(np.floor(f + 1e-9), 0, grid.nx - 1))
+    col = keep[:, i]
+    if abs(f - round(f)) < 1e-9 and 0 < round(f) < grid.nx:
+        col = col & keep[:, int(round(f)) - 1]
+    return col
+
+
+def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
+                     open_patches: tuple[str, ...] = ()) -> dict:
     """Water-volume integral every step; the sections (vertical lines through the cell-centre
     rows, cell values) and the fronts' rows (horizontal lines through the cell centres of each
-    row in the band) as uniform line sets; the probes. Sets and probes write every
-    outputs.sample_interval."""
+    row in the band) as line sets through the kept cells ``keep`` (:func:`line_parts`); the
+    probes. Sets and probes write every outputs.sample_interval."""
     o, z = scene.outputs, 0.5 * dz
     every = {"writeControl": "adjustableRunTime", "writeInterval": o.sample_interval}
     fos: dict = {
@@ -166,31 +214,25 @@ def function_objects(scene: Scene, grid: Grid, dz: float, open_patches: tuple[st
             "name": patch, "operation": "weightedSum", "weightField": "alpha.water",
             "fields": ["phi"], "writeFields": False, "log": False,
             "writeControl": "timeStep", "writeInterval": 1}
-    sets = {}
-    y_top = grid.y0 + grid.ny * grid.hy
+    sets = []
     for sec in o.sections:
-        ys = _rows_in(grid.yc, grid.y0 if sec.y_min is None else sec.y_min,
-                      y_top if sec.y_max is None else sec.y_max)
-        if len(ys) == 0:
-            continue
-        sets[section_set_name(sec.name)] = {
-            "type": v1912.LINE_SET_TYPE, "axis": "y", "start": [sec.x, float(ys[0]), z],
-            "end": [sec.x, float(ys[-1]), z], "nPoints": int(len(ys))}
+        rows = _row_range(grid, sec.y_min, sec.y_max)
+        sets += line_parts(section_set_name(sec.name), "y", float(sec.x), grid.yc[rows],
+                           _column_at(grid, keep, sec.x)[rows], z)
     for fr in o.fronts:
-        for k, y in enumerate(_rows_in(grid.yc, fr.y_min, fr.y_max)):
-            sets[front_set_name(fr.name, k)] = {
-                "type": v1912.LINE_SET_TYPE, "axis": "x", "start": [float(grid.xc[0]), float(y), z],
-                "end": [float(grid.xc[-1]), float(y), z], "nPoints": int(grid.nx)}
+        for k, j in enumerate(_row_range(grid, fr.y_min, fr.y_max)):
+            sets += line_parts(front_set_name(fr.name, k), "x", float(grid.yc[j]), grid.xc,
+                               keep[j, :], z)
     if o.sections:
         fos[SECTIONS_FO] = {"type": "sets", "libs": v1912.SAMPLING_LIBS,
                             "interpolationScheme": "cell", "setFormat": v1912.SET_WRITE_FORMAT,
                             "fields": ["alpha.water", "U"],
-                            "sets": section_sets(scene, grid, dz), **every}
+                            "sets": section_sets(scene, grid, keep, dz), **every}
     if sets:
         fos["lines"] = {"type": "sets", "libs": v1912.SAMPLING_LIBS,
                         "interpolationScheme": "cell", "setFormat": v1912.SET_WRITE_FORMAT,
                         "fields": FIELDS_SAMPLED,
-                        "sets": list(sets.items()),   # v1912 reads a list of (name, dict)
+                        "sets": sets,   # v1912 reads a list of (name, dict)
                         **every}
     if o.probes:
         fos["probes"] = {"type": "probes", "libs": v1912.SAMPLING_LIBS,
@@ -217,20 +259,16 @@ def section_columns(sec, grid: Grid) -> list[tuple[str, float, float]]:
     return [("L", float(xc[il]), 1.0 - frac), ("R", float(xc[il + 1]), frac)]
 
 
-def section_sets(scene: Scene, grid: Grid, dz: float) -> list:
-    """(name, dict) line sets through the cell centres of each section's columns, over the
-    section's height (default: the domain's)."""
-    y_top = grid.y0 + grid.ny * grid.hy
+def section_sets(scene: Scene, grid: Grid, keep: np.ndarray, dz: float) -> list:
+    """(name, dict) line sets through the kept cell centres of each section's columns, over the
+    section's height (default: the domain's): :func:`line_parts` of each column."""
     out = []
     for sec in scene.outputs.sections:
-        ys = _rows_in(grid.yc, grid.y0 if sec.y_min is None else sec.y_min,
-                      y_top if sec.y_max is None else sec.y_max)
-        if len(ys) == 0:
-            continue
+        rows = _row_range(grid, sec.y_min, sec.y_max)
         for suffix, x, _w in section_columns(sec, grid):
-            out.append((section_column_set(sec.name, suffix), {
-                "type": v1912.LINE_SET_TYPE, "axis": "y", "start": [x, float(ys[0]), 0.5 * dz],
-                "end": [x, float(ys[-1]), 0.5 * dz], "nPoints": int(len(ys))}))
+            i = int(round((x - grid.x0) / grid.hx - 0.5))
+            out += line_parts(section_column_set(sec.name, suffix), "y", x, grid.yc[rows],
+                              keep[rows, i], 0.5 * dz)
     return out
 
 
@@ -332,12 +370,12 @@ def open_patches(kinds: dict[str, str]) -> tuple[str, ...]:
     return tuple(p for p, k in kinds.items() if k in ("atmosphere", "outlet", "inlet"))
 
 
-def case_files(scene: Scene, grid: Grid, dz: float, cell: float, kinds: dict, alpha, U,
+def case_files(scene: Scene, grid: Grid, keep: np.ndarray, dz: float, cell: float, kinds: dict, alpha, U,
                inlet_values: dict | None = None) -> dict[str, dict]:
     bcs = boundary_conditions(kinds, inlet_values)
     return {
         "system/controlDict": control_dict(scene, cell, function_objects(
-            scene, grid, dz, open_patches(kinds))),
+            scene, grid, keep, dz, open_patches(kinds))),
         "system/fvSchemes": fv_schemes(),
         "system/fvSolution": fv_solution(),
         "constant/transportProperties": transport_properties(scene),

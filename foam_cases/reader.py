@@ -14,6 +14,7 @@ exists, else from the field files at the output times.
 from __future__ import annotations
 
 import json
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -129,18 +130,38 @@ def _sampled(case: Path) -> dict[float, Path]:
     return {float(p.name): p for p in base.iterdir() if p.is_dir() and _is_time(p.name)}
 
 
+def set_files(folder: Path, set_name: str, field: str) -> list[Path]:
+    """The raw files of the parts of one sampled line (:func:`foam_cases.dictionaries.line_parts`)
+    that hold ``field``, in part order: NAME_partK_FIELDS.xy, FIELDS the set's fields of one type
+    joined by "_"."""
+    pat = re.compile(rf"^{re.escape(set_name)}_part(\d+)_(.+)\.xy$")
+    found = []
+    for f in folder.glob(f"{set_name}_part*.xy"):
+        m = pat.match(f.name)
+        if m and field in m.group(2).split("_"):
+            found.append((int(m.group(1)), f))
+    if not found and any(f.name.startswith(f"{set_name}_{field}")
+                         for f in folder.glob(f"{set_name}_*.xy")):
+        raise FoamError(f"{folder}: the line sets of this case were written by an older sphvof, "
+                        "as single lines that stop at the first solid (a baffle section read its "
+                        "bottom hole only); rewrite the case with `sphvof foam write` and run it again")
+    return [f for _k, f in sorted(found)]
+
+
 def _read_set(folder: Path, set_name: str, axis: int):
-    """(coordinate along the line, alpha) of one raw scalar set file, or None."""
-    files = [f for f in folder.glob(f"{set_name}_*.xy") if "alpha.water" in f.name]
-    if not files:
+    """(coordinate along the line, alpha) of one sampled line's raw scalar files, or None."""
+    coords, alphas = [], []
+    for f in set_files(folder, set_name, "alpha.water"):
+        fields = f.stem[len(set_name) + 1:].split("_", 1)[1].split("_")
+        data = np.loadtxt(f, ndmin=2)
+        if data.size == 0:
+            continue
+        k = fields.index("alpha.water")
+        coords.append(data[:, 0])
+        alphas.append(data[:, 1 + k])
+    if not coords:
         return None
-    f = files[0]
-    fields = f.stem[len(set_name) + 1:].split("_")
-    data = np.loadtxt(f, ndmin=2)
-    if data.size == 0:
-        return None
-    k = fields.index("alpha.water")
-    return data[:, 0], data[:, 1 + k]
+    return np.concatenate(coords), np.concatenate(alphas)
 
 
 def front_and_height(case: Path, scene=None) -> dict:
@@ -156,8 +177,9 @@ def front_and_height(case: Path, scene=None) -> dict:
     front_rows = 0
     if sampled:
         first = sampled[min(sampled)]
-        front_rows = len(list(first.glob(f"{front_set_name(o.fronts[0].name, 0)[:-1]}*alpha*"))) \
-            if o.fronts else 0
+        front_rows = 0
+        while o.fronts and set_files(first, front_set_name(o.fronts[0].name, front_rows), "alpha.water"):
+            front_rows += 1
     if sampled and hy:
         ts = np.array(sorted(sampled))
         fronts, heights = [], {s.name: [] for s in o.sections}

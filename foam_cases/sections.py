@@ -32,7 +32,7 @@ from scenes.quantities import section_quantities
 
 from .dictionaries import SECTIONS_FO, section_column_set, section_columns
 from .errors import FoamError
-from .reader import _is_time
+from .reader import _is_time, set_files
 from .staircase import make_grid
 
 SECTION_COLUMNS = ["t", "section", "x", "depth", "mean_u", "max_u", "q"]
@@ -57,21 +57,22 @@ def combine(columns: list[tuple[float, dict[int, tuple[float, float]]]]):
     return np.array(rows), phi, u
 
 
-def _read_raw(path: Path, ncols: int, grid) -> dict[int, tuple]:
-    """{row index: values} of one raw set file (first column y)."""
-    if not path.exists():
-        return {}
-    data = np.loadtxt(path, ndmin=2)
-    if data.size == 0:
-        return {}
-    rows = np.rint((data[:, 0] - grid.y0) / grid.hy - 0.5).astype(int)
-    return {int(j): tuple(float(v) for v in r[1:1 + ncols]) for j, r in zip(rows, data)}
+def _read_raw(paths: list[Path], ncols: int, grid) -> dict[int, tuple]:
+    """{row index: values} of the raw set files of one column's parts (first column y)."""
+    out = {}
+    for path in paths:
+        data = np.loadtxt(path, ndmin=2)
+        if data.size == 0:
+            continue
+        rows = np.rint((data[:, 0] - grid.y0) / grid.hy - 0.5).astype(int)
+        out.update({int(j): tuple(float(v) for v in r[1:1 + ncols]) for j, r in zip(rows, data)})
+    return out
 
 
 def _column_rows(folder: Path, set_name: str, grid) -> dict[int, tuple[float, float]]:
-    """{row: (alpha, U_x)} of one column line set."""
-    alpha = _read_raw(folder / f"{set_name}_alpha.water.xy", 1, grid)
-    U = _read_raw(folder / f"{set_name}_U.xy", 3, grid)
+    """{row: (alpha, U_x)} of one column's line sets (its parts, :func:`set_files`)."""
+    alpha = _read_raw(set_files(folder, set_name, "alpha.water"), 1, grid)
+    U = _read_raw(set_files(folder, set_name, "U"), 3, grid)
     return {j: (alpha[j][0], U[j][0]) for j in alpha if j in U}
 
 

@@ -173,10 +173,13 @@ def wall_solid(wall: Wall, grid: Grid) -> np.ndarray:
     if wall.side is Side.both:
         d, _ = _segment_distances(pts, line)
         mask = d <= wall.thickness / 2
-        # every cell the path passes through
+        # every cell the path passes through, found from the midpoints of a dense sampling: a
+        # path's own end points would also claim the cell beyond an end that lies on a cell face
+        # (a baffle piece ending at y = 31 m on a face took the first row of the hole above it)
         dense = _densify(line, h / 8)
-        i = np.clip(np.floor((dense[:, 0] - grid.x0) / grid.hx).astype(int), 0, grid.nx - 1)
-        j = np.clip(np.floor((dense[:, 1] - grid.y0) / grid.hy).astype(int), 0, grid.ny - 1)
+        mid = 0.5 * (dense[1:] + dense[:-1]) if len(dense) > 1 else dense
+        i = np.clip(np.floor((mid[:, 0] - grid.x0) / grid.hx).astype(int), 0, grid.nx - 1)
+        j = np.clip(np.floor((mid[:, 1] - grid.y0) / grid.hy).astype(int), 0, grid.ny - 1)
         out = mask.reshape(grid.ny, grid.nx)
         out[j, i] = True
         return out

@@ -22,7 +22,9 @@ INSTALL_HINT = ("OpenFOAM is not installed (no `interFoam` on PATH). Install Deb
 
 # file and keyword names this version reads
 TURBULENCE_FILE = "turbulenceProperties"    # later versions: momentumTransport
-LINE_SET_TYPE = "uniform"                    # v1912 has no lineUniform
+LINE_SET_TYPE = "uniform"   # v1912 has no lineUniform; it stops where the line first leaves
+                            # the mesh (dictionaries.line_parts keeps each line in the fluid)
+POINT_SET_TYPE = "cloud"
 SET_WRITE_FORMAT = "raw"
 SAMPLING_LIBS = ["sampling"]
 FIELD_FO_LIBS = ["fieldFunctionObjects"]

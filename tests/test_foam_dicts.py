@@ -17,7 +17,7 @@ from scenes import load_scene
 from foam_cases import dictionaries as d
 from foam_cases import v1912
 from foam_cases.case import default_cell, write_foam_file
-from foam_cases.staircase import make_grid
+from foam_cases.staircase import build_staircase, make_grid
 
 GOLDEN = Path(__file__).parent / "golden" / "foam"
 
@@ -37,7 +37,8 @@ def test_default_cell_is_2p5_dx(scene):
 
 
 def test_control_dict(scene, grid):
-    c = d.control_dict(scene, 0.005, d.function_objects(scene, grid, 0.005, ("atmosphere",)))
+    keep = build_staircase(scene, 0.005).keep
+    c = d.control_dict(scene, 0.005, d.function_objects(scene, grid, keep, 0.005, ("atmosphere",)))
     assert c["application"] == "interFoam"
     assert c["endTime"] == 1.0 and c["writeInterval"] == 0.05
     assert c["writeControl"] == "adjustableRunTime"
@@ -53,14 +54,19 @@ def test_control_dict(scene, grid):
     assert fos["waterVolume"]["operation"] == "volIntegrate"
     assert fos["waterOutflow_atmosphere"]["weightField"] == "alpha.water"
     sets = dict(fos["lines"]["sets"])
-    # the column section: one point per cell row at x = 0.004, cell values
-    col = sets["section_column"]
+    # the column section: one point per cell row at x = 0.004, cell values; the tank has no
+    # solid inside, so each line is one part from the lowest to the highest cell centre
+    col = sets["section_column_part0"]
+    assert "section_column_part1" not in sets
     assert col["type"] == "uniform" and col["axis"] == "y" and col["nPoints"] == grid.ny
     assert col["start"][0] == 0.004 and col["start"][1] == pytest.approx(grid.yc[0])
+    assert col["end"][1] == pytest.approx(grid.yc[-1])
     assert fos["lines"]["interpolationScheme"] == "cell"
     # the surge band [0, 0.01] holds the two lowest rows of 5 mm cells
     rows = [k for k in sets if k.startswith("front_surge_row")]
-    assert len(rows) == 2 and sets[rows[1]]["start"][1] == pytest.approx(0.0075)
+    assert rows == ["front_surge_row0_part0", "front_surge_row1_part0"]
+    assert sets[rows[1]]["start"][1] == pytest.approx(0.0075)
+    assert sets[rows[1]]["nPoints"] == grid.nx
     assert fos["lines"]["writeInterval"] == scene.outputs.sample_interval
     assert fos["probes"]["probeLocations"] == [[0.58, 0.016, 0.0025]]
 
@@ -131,7 +137,8 @@ def _golden(name: str, text: str) -> None:
     ("transportProperties", d.transport_properties),
     ("g", d.gravity),
     ("controlDict", lambda s: d.control_dict(
-        s, 0.005, d.function_objects(s, make_grid(s, 0.005), 0.005, ("atmosphere",)))),
+        s, 0.005, d.function_objects(s, make_grid(s, 0.005), build_staircase(s, 0.005).keep, 0.005,
+                                     ("atmosphere",)))),
 ])
 def test_golden_files(scene, tmp_path, name, make):
     path = tmp_path / name
@@ -158,3 +165,42 @@ def test_is_case(tmp_path):
     (tmp_path / "system" / "controlDict").write_text("")
     assert fc.is_case(tmp_path)
     assert not fc.is_case("dam_break")
+
+
+def test_lines_are_split_at_solids():
+    """A line through a solid becomes one set per run of fluid cells (a v1912 `uniform` line
+    stops at the first solid), a one-cell run a one-point cloud; the sluice's baffle section
+    with all three holes open reads every hole."""
+    assert d.open_runs(np.array([0, 1, 1, 0, 1, 0, 0, 1, 1, 1], bool)) == [(1, 3), (4, 5), (7, 10)]
+    along = np.arange(10) + 0.5
+    parts = dict(d.line_parts("s", "y", 2.0, along, np.array([0, 1, 1, 0, 1, 0, 0, 1, 1, 1], bool), 0.1))
+    assert list(parts) == ["s_part0", "s_part1", "s_part2"]
+    assert parts["s_part0"] == {"type": "uniform", "axis": "y", "start": [2.0, 1.5, 0.1],
+                                "end": [2.0, 2.5, 0.1], "nPoints": 2}
+    assert parts["s_part1"] == {"type": "cloud", "axis": "y", "points": [[2.0, 4.5, 0.1]]}
+    assert parts["s_part2"]["nPoints"] == 3
+    sluice = load_scene("sluice_gate", overrides=["geometry.baffles.0.layout=all"])
+    st = build_staircase(sluice, 0.5)
+    secs = dict(d.section_sets(sluice, st.grid, st.keep, 0.25))
+    # x = 20 m lies on the face between the tank's last column (no solid above the bed: one part)
+    # and the plate's column (the three holes: three parts, 3 m = 6 cells each)
+    assert [k for k in secs if k.startswith("sec_x20_L")] == ["sec_x20_L_part0"]
+    right = [v for k, v in secs.items() if k.startswith("sec_x20_R")]
+    assert [(v["start"][1], v["end"][1], v["nPoints"]) for v in right] == [
+        (26.25, 28.75, 6), (31.25, 33.75, 6), (36.25, 38.75, 6)]
+
+
+def test_old_unsplit_line_sets_are_refused(tmp_path):
+    """Set files of the unsplit lines an older sphvof wrote (biased where a line meets a solid)
+    give one message that says to rewrite the case, not silently empty sections."""
+    from foam_cases.errors import FoamError
+    from foam_cases.reader import set_files
+    (tmp_path / "sec_x20_R_part0_alpha.water.xy").write_text("26.25 1\n")
+    (tmp_path / "sec_x20_R_part1_alpha.water.xy").write_text("31.25 1\n")
+    (tmp_path / "sec_x20_R_part1_U.xy").write_text("31.25 1 0 0\n")
+    assert [f.name for f in set_files(tmp_path, "sec_x20_R", "alpha.water")] == [
+        "sec_x20_R_part0_alpha.water.xy", "sec_x20_R_part1_alpha.water.xy"]
+    assert [f.name for f in set_files(tmp_path, "sec_x20_R", "U")] == ["sec_x20_R_part1_U.xy"]
+    (tmp_path / "sec_x20_L_alpha.water.xy").write_text("26.25 1\n")
+    with pytest.raises(FoamError, match="older sphvof"):
+        set_files(tmp_path, "sec_x20_L", "alpha.water")

@@ -180,6 +180,27 @@ def test_coarse_run_passes_water_through_hole_and_gate(scene, coarse):
     assert meta["outputs"]["outflow_by_patch"]["outflow"] == pytest.approx(0.0, abs=1e-6)
 
 
+def test_baffle_section_sees_every_open_hole(tmp_path):
+    """All three holes open, 0.5 m cells, 0.1 s of interFoam: the x = 20 m section reads the water
+    in every hole, 3 x 3 m, both from the initial fields and from the function object's samples.
+    Two defects gave less: the staircase took the first row of the middle and surface holes
+    (8 m), and the `uniform` line set stopped at the plate above the bottom hole (3 m at
+    t > 0)."""
+    scene = load_scene("sluice_gate", overrides=["numerics.end_time=0.1",
+                                                 "geometry.baffles.0.layout=all"])
+    case = fc.write_case(scene, tmp_path / "all", cell=0.5)
+    fc.run_case(case, quiet=True)
+    rows = section_series(case, scene)
+    assert value_at(rows, "x20", 0.0, "depth") == pytest.approx(9.0)
+    for t in (0.05, 0.1):
+        # in 0.1 s the tank (42 m) and the reservoir (39 m) levels move by centimetres: the
+        # surface hole (36-39 m) stays full within one row
+        assert value_at(rows, "x20", t, "depth") == pytest.approx(9.0, abs=0.5), t
+        assert value_at(rows, "x20", t, "q") > 0.0, t
+    # the reservoir's level section and the gate still read as before (no solid in between)
+    assert value_at(rows, "x40", 0.05, "depth") == pytest.approx(13.0, abs=0.25)
+
+
 @pytest.mark.slow
 def test_full_sluice_run_at_quarter_metre(tmp_path):
     """The full 20 s at 0.25 m cells (about 10-20 min on 2 cores): balance and the jet."""

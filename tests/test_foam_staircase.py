@@ -177,3 +177,24 @@ def test_gmsh_mesh_has_one_hex_per_kept_cell(sloped, tmp_path):
              if '"' in ln]
     assert set(names) == {"fluid", "frontAndBack", "bed", "gate", "atmosphere",
                           "outflow", "inflow"}
+
+
+@pytest.mark.parametrize("layout, cell", [(lay, 0.5) for lay in (
+    "bottom", "middle", "surface", "bottom+middle", "bottom+surface", "middle+surface", "all")]
+    + [("all", 0.25)])
+def test_baffle_holes_keep_their_full_height(layout, cell):
+    """Each open hole of the sluice's baffle keeps exactly hole_height / cell rows in the plate's
+    column, at its own elevations. The hole edges lie on cell faces (26, 29, 31, 34, 36, 39 m
+    from y0 = 24.5 m), where a plate piece ending on a face used to claim the row above it: the
+    middle and surface holes lost their first row."""
+    baffle = load_scene("sluice_gate", overrides=[f"geometry.baffles.0.layout={layout}"])
+    st = build_staircase(baffle, cell)
+    grid = st.grid
+    b = baffle.geometry.baffles[0]
+    col = int(round((b.x - grid.x0) / grid.hx))        # the plate lies on the face x = 20 m:
+    open_rows = np.flatnonzero(st.keep[:, col])          # its cells are the column right of it
+    yc = grid.y0 + (open_rows + 0.5) * grid.hy
+    expected = np.concatenate([np.arange(lo + cell / 2, hi, cell) for lo, hi in b.holes()])
+    np.testing.assert_allclose(yc, expected)
+    assert len(open_rows) * cell == pytest.approx(b.hole_height * len(b.holes()))
+
