@@ -2,6 +2,7 @@
 wall paths (layers for dynamic boundaries, one line for the repulsive force), hydrostatic density."""
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -9,7 +10,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from scenes import geometry as geo
-from scenes.model import Scene
+from scenes.model import Scene, Side
 
 from .effects.base import BUFFER, FLUID, WALL
 
@@ -44,8 +45,18 @@ class Particles:
 
 
 def sph_walls(scene: Scene):
-    """The scene's walls (openings, constant-head inlets included, stay open)."""
-    return geo.all_walls(scene.geometry)
+    """The scene's walls (openings, constant-head inlets included, stay open), as SPH lays its
+    particles on them. A radial gate's skin plate is wetted on its upstream face only: its
+    layers lie behind that face, on the trunnion side (``side = right`` of the path, which runs
+    clockwise about the trunnion), so the plate's wetted face is the arc and its lip stands at
+    the scene's opening. Layers centred on the arc (right for a plate wetted on both sides, as
+    the baffle is) put the wetted face 1.5 dx upstream of the arc and the lowest particle level
+    with the lip, so the lip acted half a spacing low: at dx = 0.25 m an opening of 2.88 m
+    instead of 3 m, and Cd 0.548 instead of 0.593 (docs/sluice.md).
+    """
+    gates = {g.name for g in scene.geometry.radial_gates}
+    return tuple(dataclasses.replace(w, side=Side.right) if w.name in gates else w
+                 for w in geo.all_walls(scene.geometry))
 
 
 def wall_points(scene: Scene) -> tuple[np.ndarray, float, bool]:

@@ -35,6 +35,26 @@ def test_gate_geometry_from_its_parameters(scene):
     assert pts[:, 1].max() == pytest.approx(41.0)
 
 
+@pytest.mark.parametrize("dx", [0.5, 0.25])
+def test_sph_gate_layers_lie_behind_the_wetted_face(dx):
+    """SPH's skin plate: its dynamic-boundary particles lie on the trunnion side of the arc
+    (within R of the trunnion), so the wetted face is the arc; and none lies below the lip, the
+    lowest within a spacing above it. With layers centred on the arc the outer layer was dx
+    outside the circle and the lip acted half a spacing low (opening 2.88 m at dx = 0.25 m)."""
+    from sph.particles import wall_points
+    sc = load_scene("sluice_gate", overrides=[f"numerics.dx={dx}"])
+    gate = sc.geometry.radial_gates[0]
+    tx, ty = gate.trunnion
+    pts, _spacing, _massive = wall_points(sc)
+    r = np.hypot(pts[:, 0] - tx, pts[:, 1] - ty)
+    on_plate = (np.abs(r - gate.radius) < 3.5 * dx) & (pts[:, 1] > gate.lip[1] - dx) & (pts[:, 0] < tx)
+    plate = pts[on_plate]
+    sweep = math.asin((gate.top - ty) / gate.radius) - math.asin((gate.lip[1] - ty) / gate.radius)
+    assert len(plate) > 0.9 * 3 * gate.radius * sweep / dx       # three layers, lip to top
+    assert (r[on_plate] < gate.radius).all()
+    assert gate.lip[1] <= plate[:, 1].min() < gate.lip[1] + dx
+
+
 def test_reservoir_water_follows_the_skin_plate(scene):
     """Area of the reservoir polygon cut by the gate = the rectangle less the circular piece of
     the trunnion's disk inside it, computed here by quadrature of the circle's chord."""
