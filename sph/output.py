@@ -35,7 +35,7 @@ from scenes.provenance import atomic_folder, replace_folder, write_csv, write_js
 from scenes.quantities import front_points, front_x
 
 from .compose import threads
-from .sampling import front_position, section_quantities
+from .sampling import front_position, section_quantities, solid_mask
 from .solver import Simulation, SimulationUnstable
 
 
@@ -94,7 +94,7 @@ class FieldWriter:
 class Sampler:
     """Sections, probes and fronts at every sampling time (an observer)."""
 
-    def __init__(self, scene: Scene, ds: float):
+    def __init__(self, scene: Scene, ds: float, support: float):
         self.scene = scene
         self.ds = ds
         self.sections, self.probes, self.fronts, self.volumes = [], [], [], []
@@ -105,15 +105,19 @@ class Sampler:
             hi = y1 if s.y_max is None else s.y_max
             n = max(1, int(math.ceil((hi - lo) / ds)))
             ys = lo + (np.arange(n) + 0.5) * (hi - lo) / n
-            self.lines.append((s, ys, (hi - lo) / n))
+            self.lines.append((s, ys, (hi - lo) / n, solid_mask(scene, np.full(n, s.x), ys, support)))
         # the surge front as scenes.quantities defines it for both solvers, over the domain's width
         (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
-        self.front_grids = [(f, *front_points(f.y_min, f.y_max, x0, x1, ds)) for f in scene.outputs.fronts]
+        self.front_grids = []
+        for f in scene.outputs.fronts:
+            X, Y = front_points(f.y_min, f.y_max, x0, x1, ds)
+            self.front_grids.append((f, X, Y, solid_mask(scene, X, Y, support)))
 
     def __call__(self, sim: Simulation) -> None:
         t = sim.t
-        for s, ys, dy in self.lines:
+        for s, ys, dy, solid in self.lines:
             out = sim.interpolate(np.full(len(ys), s.x), ys)
+            out[solid, :2] = 0.0        # no water inside a wall (sph.sampling.solid_mask)
             q = section_quantities(out[:, 0], out[:, 1], dy)
             self.sections.append((t, s.name, s.x, q["depth"], q["mean_u"], q["max_u"], q["q"]))
         if self.scene.outputs.probes:
@@ -121,8 +125,8 @@ class Sampler:
             out = sim.interpolate(pts[:, 0], pts[:, 1])
             for p, row in zip(self.scene.outputs.probes, out):
                 self.probes.append((t, p.name, p.point[0], p.point[1], row[0], row[1], row[2], row[3]))
-        for f, X, Y in self.front_grids:
-            self.fronts.append((t, f.name, front_x(X, sim.interpolate(X, Y)[:, 0]),
+        for f, X, Y, solid in self.front_grids:
+            self.fronts.append((t, f.name, front_x(X, np.where(solid, 0.0, sim.interpolate(X, Y)[:, 0])),
                                 front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
         bal = sim.mass_balance()
         self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
@@ -241,7 +245,7 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
         folder_cm = atomic_folder(out)
     with folder_cm as tmp:
         fields = FieldWriter(tmp, times)
-        sampler = Sampler(scene, ds=scene.numerics.dx / 2)
+        sampler = Sampler(scene, ds=scene.numerics.dx / 2, support=sim.num.support)
         sim.warm_up()  # compile before the bar starts: its ETA is the solver's
         extra = {"mass_initial": sim.mass(), "resumed_at": []}
         observers = [fields, sampler]

@@ -6,7 +6,10 @@ V_j = m_j / rho_j, give the fluid fraction
     phi(x) = clip( S_f / (1 - S_w), 0, 1 )      (0 where S_w > 0.9: inside a wall)
 
 which is 1 in the bulk and next to dynamic-boundary walls, 1/2 on a flat free surface and 0 in the
-air; velocity and pressure are Shepard-normalised over fluid particles only,
+air. On sections and fronts, phi is also 0 at points inside the walls' solids (:func:`solid_mask`:
+beyond a wall's face, inside a thin plate): there S_f / (1 - S_w) still counts the wall's fringe as
+water, so a section over a bed read 13.19 m of water at rest for 13 m, one through the baffle hole
+3.44 m for 3 m (dx = 0.25 m), as the VOF cells in a solid count phi = 0; velocity and pressure are Shepard-normalised over fluid particles only,
 u(x) = sum_fluid V_j u_j W / S_f (Shepard 1968). On a section x = const from y0 to y1, sampled at
 spacing ds:
 
@@ -18,6 +21,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from scipy.spatial import cKDTree
+
+from scenes import geometry as geo
+from scenes.model import Scene, Side
 from scenes.quantities import section_quantities  # noqa: F401  (re-exported: the one definition)
 
 from .compose import R
@@ -78,6 +85,44 @@ def interpolator(kernel_spec):
     if kernel_spec.name not in _INTERP:
         _INTERP[kernel_spec.name] = make_interpolator(kernel_spec.w)
     return _INTERP[kernel_spec.name]
+
+
+def solid_mask(scene: Scene, px: np.ndarray, py: np.ndarray, support: float) -> np.ndarray:
+    """True at the points (px, py) inside the solid of a wall as SPH lays its particles
+    (:func:`sph.particles.sph_walls`): within the particle layers' thickness of a thin plate
+    (``side = both``), or on a one-sided wall's solid side to the layers' depth plus the kernel
+    support (beyond that no fluid is within reach). Only where the foot of the point on the path
+    lies inside the path: the water beside a plate's end (a baffle hole, the gate's lip) stays.
+    Set-up only (numpy, scipy)."""
+    from .particles import sph_walls
+    eff = scene.effects
+    dx = scene.numerics.dx
+    if eff.dynamic_boundary is not None:
+        thickness = eff.dynamic_boundary.layers * dx
+    elif eff.repulsive_wall is not None:
+        rw = eff.repulsive_wall
+        thickness = max(rw.layers - 1, 0) * (rw.spacing or dx)
+    else:
+        return np.zeros(len(px), bool)
+    pts = np.column_stack([px, py])
+    solid = np.zeros(len(px), bool)
+    fine = dx / 8
+    for wall in sph_walls(scene):
+        line, nrm = geo.sample_path(wall, fine, 0.0)
+        if len(line) == 0:
+            continue
+        _d, k = cKDTree(line).query(pts)
+        rel = pts - line[k]
+        s = np.einsum("ij,ij->i", rel, nrm[k])                      # to the path's right
+        t = rel[:, 0] * -nrm[k, 1] + rel[:, 1] * nrm[k, 0]          # along the path
+        inside = np.abs(t) <= 0.75 * fine                           # mid-spaced samples: fine/2
+        if wall.side is Side.both:
+            solid |= inside & (np.abs(s) <= max(thickness, fine) / 2)
+        elif wall.side is Side.right:
+            solid |= inside & (s > 0) & (s <= thickness + support)
+        else:
+            solid |= inside & (s < 0) & (s >= -(thickness + support))
+    return solid
 
 
 def front_position(x: np.ndarray, y: np.ndarray, kind: np.ndarray, y_min: float, y_max: float) -> float:

@@ -1,6 +1,6 @@
 """The full 20 s sluice run in SPH (``slow``: ~15 min on 2 cores), checked against hydrostatics,
-textbook gate hydraulics and Belanger; the issue's literal windows for Cd and V1 as strict xfails
-with their measured cause. Reproduce: ``sphvof run sluice_gate``, then read hydraulics.json."""
+textbook gate hydraulics and Belanger; the issue's Cd window, and its literal V1 window as a strict
+xfail with its measured cause. Reproduce: ``sphvof run sluice_gate``, then read hydraulics.json."""
 from __future__ import annotations
 
 import json
@@ -28,8 +28,10 @@ def test_reservoir_bottom_pressure_at_rest(hydraulics):
 def test_jet_contraction_and_velocity_coefficient(hydraulics):
     j = hydraulics["jet"]
     # Cc of a radial gate with a 64 deg lip: 0.65-0.69 (Henderson, Bollrich; the data file);
-    # at 12 particles across the opening the measured contraction is allowed 0.58-0.72
-    assert 0.58 <= j["Cc"] <= 0.72
+    # at 12 particles across the opening the lip's effective position is uncertain by about half
+    # a spacing (4 % of the opening), so 0.62-0.72. Measured 0.653 (0.604 while the plate's
+    # layers were centred on the arc and the lip acted dx/2 low)
+    assert 0.62 <= j["Cc"] <= 0.72
     # energy loss from the reservoir to the vena contracta: Cv = V1 / sqrt(2 g (H - y1)) of
     # 0.94-1.0 (textbook 0.95-0.99; the measured head H is the reservoir's, drawn down meanwhile)
     assert 0.94 <= j["V1_ms"] / j["V1_ideal_ms"] <= 1.0
@@ -40,14 +42,19 @@ def test_sequent_depth_against_belanger(hydraulics):
     assert hydraulics["sequent_depth"]["within_10_percent"], hydraulics["sequent_depth"]
 
 
+def test_issue_window_for_cd(hydraulics):
+    """Cd = q / (a sqrt(2 g H)) at the measured head inside the textbook 0.56-0.68 (the data
+    file's rows for this gate). Measured 0.593 at dx = 0.25 m (docs/sluice.md: 0.621 at 0.5 m)."""
+    assert hydraulics["jet"]["Cd_in_range"], hydraulics["jet"]["Cd"]
+
+
 @pytest.mark.xfail(strict=True, reason=(
-    "the issue's windows assume the full 13 m head: by t = 3-8 s the 40 m reservoir has drawn down "
-    "to H = 11.5 m (q = 24.7 m^2/s out, ~10 m^2/s in), so V1 = 13.2 m/s against sqrt(2 g (H - y1)) = "
-    "13.8 m/s; and Cd = q / (a sqrt(2 g H)) = 0.548 with Cc = 0.60 and Cv = 0.955 (SPH artificial "
-    "viscosity alpha h c0 / 8 = 0.4 m^2/s at dx = 0.25 m): 2 % under 0.56"))
-def test_issue_windows_for_cd_and_v1(hydraulics):
-    j = hydraulics["jet"]
-    assert j["Cd_in_range"] and j["V1_in_range"]
+    "the issue's V1 window 14.1-14.9 m/s is textbook hydraulics at the full 13 m head: by t = 3-8 s "
+    "the 40 m reservoir has drawn down to H = 11.4 m (26.5 m^2/s out under the gate, ~10 m^2/s in "
+    "through the baffle), where even a loss-free jet has sqrt(2 g (H - y1)) = 13.6 m/s. Measured "
+    "V1 = 12.9 m/s, Cv = 0.95 (artificial viscosity alpha h c0 / 8 = 0.4 m^2/s at dx = 0.25 m)"))
+def test_issue_window_for_v1(hydraulics):
+    assert hydraulics["jet"]["V1_in_range"], hydraulics["jet"]["V1_ms"]
 
 
 @pytest.fixture(scope="module")
