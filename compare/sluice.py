@@ -7,7 +7,12 @@ From them, with the scene's sections (names ``x<position>``, see ``sluice_gate.t
 
 - head on the sill           H(t) = depth at x = 40 m (the reservoir; bed = sill = 26 m)
 - vena contracta (jet)       y1 = depth, V1 = section-mean velocity at x = 65 m
-- unit discharge             q = q at x = 61 m (the gate)
+- unit discharge             q = q at x = 65 m (the jet: q = V1 y1 there). In the quasi-steady
+                             window the same water as through the gate, and the better reading:
+                             the lip section x = 61 m cuts the plate's corner. SPH at dx = 0.25 m,
+                             against the exact discharge from the reservoir's particle count
+                             (25.06 m^2/s): x = 65 m +0.03 %, x = 61 m -1.2 %; VOF's two sections
+                             agree within 0.6 %
 - discharge coefficient      Cd = q / (a sqrt(2 g H))                 (a = gate opening)
 - Froude number              Fr1 = V1 / sqrt(g y1)
 - Belanger sequent depth     y2 = y1 / 2 (sqrt(1 + 8 Fr1^2) - 1)
@@ -100,11 +105,11 @@ def jet_summary(sections: dict, scene, window=(3.0, 8.0)) -> dict:
     t0, t1 = window
     H = window_mean(sections["x40"], "depth", t0, t1)
     y1, V1, Fr1, y2 = jet_at_x65(sections, g, t0, t1)
-    q = window_mean(sections["x61"], "q", t0, t1)
-    q65 = window_mean(sections["x65"], "q", t0, t1)
+    q = window_mean(sections["x65"], "q", t0, t1)
+    q61 = window_mean(sections["x61"], "q", t0, t1)
     Cd = q / (a * math.sqrt(2 * g * H))
     out = {"window_s": list(window), "H_m": H, "y1_m": y1, "Cc": y1 / a, "V1_ms": V1, "q_m2s": q,
-           "q_x65_m2s": q65, "Cd": Cd, "Fr1": Fr1, "y2_belanger_m": y2,
+           "q_x61_m2s": q61, "Cd": Cd, "Fr1": Fr1, "y2_belanger_m": y2,
            "V1_ideal_ms": math.sqrt(2 * g * (H - y1)),
            "Cd_in_range": CD_RANGE[0] <= Cd <= CD_RANGE[1],
            "V1_in_range": V1_RANGE[0] <= V1 <= V1_RANGE[1]}
@@ -416,7 +421,7 @@ def report_tables(sl: dict) -> list[tuple[str, list[str], list[list[str]]]]:
         f"{v:.{d}g}" if isinstance(v, float) else str(v))
     rows = []
     keys = [("H_m", "head on the sill H [m]"), ("y1_m", "jet depth y1 at x = 65 m [m]"), ("Cc", "Cc = y1 / a"),
-            ("V1_ms", "jet velocity V1 [m/s]"), ("q_m2s", "unit discharge q at x = 61 m [m^2/s]"),
+            ("V1_ms", "jet velocity V1 [m/s]"), ("q_m2s", "unit discharge q at x = 65 m [m^2/s]"),
             ("Cd", "Cd = q / (a sqrt(2 g H))"), ("Fr1", "Fr1"), ("y2_belanger_m", "Belanger y2 [m]")]
     for k, label in keys:
         rows.append([label, f(sl["SPH"]["jet"][k]), f(sl["VOF"]["jet"][k])])

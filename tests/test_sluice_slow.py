@@ -44,15 +44,16 @@ def test_sequent_depth_against_belanger(hydraulics):
 
 def test_issue_window_for_cd(hydraulics):
     """Cd = q / (a sqrt(2 g H)) at the measured head inside the textbook 0.56-0.68 (the data
-    file's rows for this gate). Measured 0.593 at dx = 0.25 m (docs/sluice.md: 0.621 at 0.5 m)."""
+    file's rows for this gate), q from the jet section (within 0.03 % of the reservoir's particle
+    count). Measured 0.566 at dx = 0.25 m: 1 % inside (docs/sluice.md)."""
     assert hydraulics["jet"]["Cd_in_range"], hydraulics["jet"]["Cd"]
 
 
 @pytest.mark.xfail(strict=True, reason=(
     "the issue's V1 window 14.1-14.9 m/s is textbook hydraulics at the full 13 m head: by t = 3-8 s "
-    "the 40 m reservoir has drawn down to H = 11.4 m (26.5 m^2/s out under the gate, ~10 m^2/s in "
-    "through the baffle), where even a loss-free jet has sqrt(2 g (H - y1)) = 13.6 m/s. Measured "
-    "V1 = 12.9 m/s, Cv = 0.95 (artificial viscosity alpha h c0 / 8 = 0.4 m^2/s at dx = 0.25 m)"))
+    "the 40 m reservoir has drawn down to H = 11.1 m (25.1 m^2/s out under the gate, ~9 m^2/s in "
+    "through the baffle), where even a loss-free jet has sqrt(2 g (H - y1)) = 13.4 m/s. Measured "
+    "V1 = 12.9 m/s, Cv = 0.96 (artificial viscosity alpha h c0 / 8 = 0.4 m^2/s at dx = 0.25 m)"))
 def test_issue_window_for_v1(hydraulics):
     assert hydraulics["jet"]["V1_in_range"], hydraulics["jet"]["V1_ms"]
 
