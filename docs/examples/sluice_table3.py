@@ -5,7 +5,7 @@ baffle-hole layouts, each a 20 s run of `sluice_gate`, beside the paper's values
                                                     [--runs runs/sluice_table3]
 
 dx (SPH particle spacing, or VOF cell size) defaults to the paper's 0.5 m: seven SPH runs of ~4k
-particles, a few minutes each on 2 cores, or seven interFoam runs of ~12k cells. Finished runs are
+particles, about a minute each on 2 cores, or seven interFoam runs of ~12k cells. Finished runs are
 reused. Writes table3.csv, table3.md and table3.png (SPH) or table3_foam.* (VOF) under --runs.
 """
 from __future__ import annotations
