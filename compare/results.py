@@ -63,6 +63,7 @@ class SPHRun:
         self._files = {float(d.get("timestep")): d.get("file") for d in root.iter("DataSet")}
         self.times = sorted(self._files)
         self._masses = None
+        self._solid = None     # the walls' solid mask, built at the first frame
 
     def _mass(self, kind: np.ndarray) -> np.ndarray:
         s, num = self.scene, self.meta["numerics"]
@@ -84,9 +85,12 @@ class SPHRun:
         pd = m.point_data
         kind = np.asarray(pd["kind"]).astype(int)
         num = self.meta["numerics"]
+        if self._solid is None:
+            from sph.sampling import make_solid_mask
+            self._solid = make_solid_mask(self.scene, num["support"])
         return ParticleFrame(m.points[:, 0], m.points[:, 1], pd["velocity"][:, 0], pd["velocity"][:, 1],
                              pd["pressure"], self._mass(kind), pd["density"], kind, num["h"],
-                             num["kernel"], t=tk)
+                             num["kernel"], t=tk, solid=self._solid)
 
     def cost(self) -> dict:
         m = self.meta

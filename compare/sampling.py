@@ -11,7 +11,8 @@ comparison is built from these two answers by the same code (:mod:`compare.quant
 Particles (:class:`ParticleFrame`): the SPH definitions of ``sph/sampling.py``. With the kernel
 sums S_f = sum_fluid V_j W(x - x_j, h), S_w = sum_wall V_j W(x - x_j, h), V_j = m_j / rho_j,
 
-    phi = clip(S_f / (1 - S_w), 0, 1)   (0 where S_w > 0.9),   u = sum_fluid V_j u_j W / S_f,
+    phi = clip(S_f / (1 - S_w), 0, 1)   (0 where S_w > 0.9 or inside a wall's solid),
+    u = sum_fluid V_j u_j W / S_f,
 
 (Shepard-normalised over fluid particles; walls count in S_w only). The column is the midpoint
 rule at spacing ds. The neighbour search is a scipy cKDTree over the particles of one VTU, not
@@ -60,10 +61,13 @@ class ParticleFrame:
     ----------
     x, y : particle positions [m]; vx, vy : velocity [m/s]; p : gauge pressure [Pa];
     m : mass per unit width [kg/m] (0 for massless repulsive-wall particles); rho : density
-    [kg/m^3]; kind : 0 fluid, 1 wall; h : smoothing length [m]; kernel : an ``sph.kernels`` name.
+    [kg/m^3]; kind : 0 fluid, 1 wall; h : smoothing length [m]; kernel : an ``sph.kernels`` name;
+    solid : (px, py) -> bool, the points inside a wall's solid, where phi = 0 as in the solver's
+    own sections (``sph.sampling.make_solid_mask``; None: no wall geometry).
     """
 
-    def __init__(self, x, y, vx, vy, p, m, rho, kind, h: float, kernel: str = "wendland_c2", t: float = 0.0):
+    def __init__(self, x, y, vx, vy, p, m, rho, kind, h: float, kernel: str = "wendland_c2", t: float = 0.0,
+                 solid=None):
         self.x, self.y = np.asarray(x, float), np.asarray(y, float)
         self.vx, self.vy = np.asarray(vx, float), np.asarray(vy, float)
         self.p = np.asarray(p, float)
@@ -76,6 +80,7 @@ class ParticleFrame:
         self.V = np.where(self.m > 0, self.m / np.where(self.rho > 0, self.rho, 1.0), 0.0)
         self.tree = cKDTree(np.column_stack([self.x, self.y]))
         self.fluid = self.kind == 0
+        self.solid = solid    # (px, py) -> bool: inside a wall's solid, phi = 0 there
 
     def points(self, px, py) -> dict[str, np.ndarray]:
         px, py = np.atleast_1d(np.asarray(px, float)), np.atleast_1d(np.asarray(py, float))
@@ -93,6 +98,8 @@ class ParticleFrame:
         sv = np.bincount(i[fl], vw[fl] * self.vy[j[fl]], n)
         sp = np.bincount(i[fl], vw[fl] * self.p[j[fl]], n)
         phi = np.where(sw < 0.9, np.clip(sf / np.maximum(1.0 - sw, 1e-12), 0.0, 1.0), 0.0)
+        if self.solid is not None:
+            phi[self.solid(px.ravel(), py.ravel())] = 0.0
         with np.errstate(invalid="ignore", divide="ignore"):
             ok = sf > 1e-9
             u = np.where(ok, su / sf, np.nan)

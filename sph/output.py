@@ -35,7 +35,7 @@ from scenes.provenance import atomic_folder, replace_folder, write_csv, write_js
 from scenes.quantities import front_points, front_x
 
 from .compose import threads
-from .sampling import front_position, section_quantities, solid_mask
+from .sampling import front_position, make_solid_mask, section_quantities
 from .solver import Simulation, SimulationUnstable
 
 
@@ -100,18 +100,19 @@ class Sampler:
         self.sections, self.probes, self.fronts, self.volumes = [], [], [], []
         (_, y0), (_, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
         self.lines = []
+        solid_mask = make_solid_mask(scene, support)
         for s in scene.outputs.sections:
             lo = y0 if s.y_min is None else s.y_min
             hi = y1 if s.y_max is None else s.y_max
             n = max(1, int(math.ceil((hi - lo) / ds)))
             ys = lo + (np.arange(n) + 0.5) * (hi - lo) / n
-            self.lines.append((s, ys, (hi - lo) / n, solid_mask(scene, np.full(n, s.x), ys, support)))
+            self.lines.append((s, ys, (hi - lo) / n, solid_mask(np.full(n, s.x), ys)))
         # the surge front as scenes.quantities defines it for both solvers, over the domain's width
         (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
         self.front_grids = []
         for f in scene.outputs.fronts:
             X, Y = front_points(f.y_min, f.y_max, x0, x1, ds)
-            self.front_grids.append((f, X, Y, solid_mask(scene, X, Y, support)))
+            self.front_grids.append((f, X, Y, solid_mask(X, Y)))
 
     def __call__(self, sim: Simulation) -> None:
         t = sim.t

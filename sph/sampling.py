@@ -88,12 +88,18 @@ def interpolator(kernel_spec):
 
 
 def solid_mask(scene: Scene, px: np.ndarray, py: np.ndarray, support: float) -> np.ndarray:
-    """True at the points (px, py) inside the solid of a wall as SPH lays its particles
-    (:func:`sph.particles.sph_walls`): within the particle layers' thickness of a thin plate
-    (``side = both``), or on a one-sided wall's solid side to the layers' depth plus the kernel
-    support (beyond that no fluid is within reach). Only where the foot of the point on the path
-    lies inside the path: the water beside a plate's end (a baffle hole, the gate's lip) stays.
-    Set-up only (numpy, scipy)."""
+    """True at the points (px, py) inside the solid of a wall as SPH lays its particles:
+    :func:`make_solid_mask` built and applied once."""
+    return make_solid_mask(scene, support)(px, py)
+
+
+def make_solid_mask(scene: Scene, support: float):
+    """A function (px, py) -> bool array, True inside the solid of a wall as SPH lays its
+    particles (:func:`sph.particles.sph_walls`): within the particle layers' thickness of a thin
+    plate (``side = both``), or on a one-sided wall's solid side to the layers' depth plus the
+    kernel support (beyond that no fluid is within reach). Only where the foot of the point on
+    the path lies inside the path: the water beside a plate's end (a baffle hole, the gate's
+    lip) stays. Set-up only (numpy, scipy): the walls' fine samplings and trees are built here."""
     from .particles import sph_walls
     eff = scene.effects
     dx = scene.numerics.dx
@@ -103,26 +109,31 @@ def solid_mask(scene: Scene, px: np.ndarray, py: np.ndarray, support: float) -> 
         rw = eff.repulsive_wall
         thickness = max(rw.layers - 1, 0) * (rw.spacing or dx)
     else:
-        return np.zeros(len(px), bool)
-    pts = np.column_stack([px, py])
-    solid = np.zeros(len(px), bool)
+        return lambda px, py: np.zeros(np.size(px), bool)
     fine = dx / 8
+    walls = []
     for wall in sph_walls(scene):
         line, nrm = geo.sample_path(wall, fine, 0.0)
-        if len(line) == 0:
-            continue
-        _d, k = cKDTree(line).query(pts)
-        rel = pts - line[k]
-        s = np.einsum("ij,ij->i", rel, nrm[k])                      # to the path's right
-        t = rel[:, 0] * -nrm[k, 1] + rel[:, 1] * nrm[k, 0]          # along the path
-        inside = np.abs(t) <= 0.75 * fine                           # mid-spaced samples: fine/2
-        if wall.side is Side.both:
-            solid |= inside & (np.abs(s) <= max(thickness, fine) / 2)
-        elif wall.side is Side.right:
-            solid |= inside & (s > 0) & (s <= thickness + support)
-        else:
-            solid |= inside & (s < 0) & (s >= -(thickness + support))
-    return solid
+        if len(line):
+            walls.append((wall.side, line, nrm, cKDTree(line)))
+
+    def mask(px, py) -> np.ndarray:
+        pts = np.column_stack([np.ravel(px), np.ravel(py)])
+        solid = np.zeros(len(pts), bool)
+        for side, line, nrm, tree in walls:
+            _d, k = tree.query(pts)
+            rel = pts - line[k]
+            s = np.einsum("ij,ij->i", rel, nrm[k])                  # to the path's right
+            t = rel[:, 0] * -nrm[k, 1] + rel[:, 1] * nrm[k, 0]      # along the path
+            inside = np.abs(t) <= 0.75 * fine                       # mid-spaced samples: fine/2
+            if side is Side.both:
+                solid |= inside & (np.abs(s) <= max(thickness, fine) / 2)
+            elif side is Side.right:
+                solid |= inside & (s > 0) & (s <= thickness + support)
+            else:
+                solid |= inside & (s < 0) & (s >= -(thickness + support))
+        return solid
+    return mask
 
 
 def front_position(x: np.ndarray, y: np.ndarray, kind: np.ndarray, y_min: float, y_max: float) -> float:

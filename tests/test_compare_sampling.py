@@ -12,6 +12,8 @@ Stated tolerances (dx the particle spacing, hx = hy the cell size):
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -140,3 +142,44 @@ def test_bed_elevation_of_scenes():
     from scenes import load_scene
     s = load_scene("dam_break")
     assert np.allclose(bed_elevation(s, np.array([0.0, 0.1, 0.3, 0.584])), 0.0)
+
+
+def test_no_water_inside_a_wall_at_rest():
+    """The sluice at rest (dx = 0.5 m): sections over the bed and through the baffle hole read the
+    water there, not the wall's fringe. S_f / (1 - S_w) alone counted points beyond the bed's face
+    (and along the baffle plate) as water: 13.43 m for the reservoir's 13 m at x = 40 m, 16.41 m
+    for the tank's 16 m, 3.96 m for the 3 m hole (masked: 12.95, 15.93, 2.97 m). Tolerance: 1 % for the bed sections (the compressed particles' volume is
+    0.4 % less), 0.1 m for the hole. The same mask serves the solver's own sampler."""
+    from scenes import load_scene
+    from sph.numerics import derive, speed_of_sound
+    from sph.particles import make_particles
+    from sph.sampling import make_solid_mask
+    scene = load_scene("sluice_gate", overrides=["numerics.dx=0.5"])
+    num = derive(scene)
+    c0, _ = speed_of_sound(scene)
+    pa = make_particles(scene, c0, num.support)
+    mask = make_solid_mask(scene, num.support)
+    p = np.zeros(pa.n)
+    kw = dict(h=num.h, kernel=scene.numerics.kernel.value)
+    plain = ParticleFrame(pa.x, pa.y, pa.vx, pa.vy, p, pa.m, pa.rho, pa.kind, **kw)
+    masked = ParticleFrame(pa.x, pa.y, pa.vx, pa.vy, p, pa.m, pa.rho, pa.kind, **kw, solid=mask)
+
+    def depth(frame, x):
+        c = frame.column(x, 24.5, 47.5, 0.05)
+        return float(np.sum(c["phi"] * c["w"]))
+
+    assert depth(masked, 40.0) == pytest.approx(13.0, rel=0.01)
+    assert depth(masked, 10.0) == pytest.approx(16.0, rel=0.01)
+    assert depth(masked, 20.0) == pytest.approx(3.0, abs=0.1)
+    assert depth(plain, 40.0) > 13.3 and depth(plain, 20.0) > 3.8    # the fringe, unmasked
+    # the mask's geometry: the bed's solid side, the baffle plate but not its hole, the gate's
+    # dry side behind the skin plate but not the water under the lip or in front of the plate
+    ys = np.array([25.9, 26.1, 28.0, 30.0, 46.0])
+    assert mask(np.full(5, 20.0), ys).tolist() == [True, False, False, True, True]
+    gate = scene.geometry.radial_gates[0]
+    tx, ty = gate.trunnion
+    ang = math.atan2(33.0 - ty, -math.sqrt(gate.radius ** 2 - (33.0 - ty) ** 2))   # the arc at y = 33 m
+    on_arc = np.array([tx + gate.radius * math.cos(ang), ty + gate.radius * math.sin(ang)])
+    normal_in = (np.array([tx, ty]) - on_arc) / gate.radius                       # towards the trunnion
+    pts = np.array([on_arc - 0.3 * normal_in, on_arc + 0.3 * normal_in, [61.0, 28.0]])
+    assert mask(pts[:, 0], pts[:, 1]).tolist() == [False, True, False]
