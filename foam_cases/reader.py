@@ -14,6 +14,7 @@ exists, else from the field files at the output times.
 from __future__ import annotations
 
 import json
+import math
 import re
 from functools import lru_cache
 from pathlib import Path
@@ -174,12 +175,9 @@ def front_and_height(case: Path, scene=None) -> dict:
     o = scene.outputs
     column = next((s for s in o.sections if s.name == "column"), o.sections[0] if o.sections else None)
     sampled = _sampled(case)
-    front_rows = 0
-    if sampled:
-        first = sampled[min(sampled)]
-        front_rows = 0
-        while o.fronts and set_files(first, front_set_name(o.fronts[0].name, front_rows), "alpha.water"):
-            front_rows += 1
+    # the front band's rows, by the row numbers the case was written with (a row with no fluid
+    # cell has no set; :func:`_read_set` gives None for it)
+    front_rows = int(math.ceil((o.fronts[0].y_max - o.fronts[0].y_min) / hy)) + 1 if o.fronts and hy else 0
     if sampled and hy:
         ts = np.array(sorted(sampled))
         fronts, heights = [], {s.name: [] for s in o.sections}
