@@ -118,7 +118,7 @@ class Sampler:
         t = sim.t
         for s, ys, dy, solid in self.lines:
             out = sim.interpolate(np.full(len(ys), s.x), ys)
-            out[solid, :2] = 0.0        # no water inside a wall (sph.sampling.solid_mask)
+            out[solid, :2] = 0.0        # no water inside a wall (make_solid_mask)
             q = section_quantities(out[:, 0], out[:, 1], dy)
             self.sections.append((t, s.name, s.x, q["depth"], q["mean_u"], q["max_u"], q["q"]))
         if self.scene.outputs.probes:

@@ -52,7 +52,7 @@ def sph_walls(scene: Scene):
     the scene's opening. Layers centred on the arc (right for a plate wetted on both sides, as
     the baffle is) put the wetted face 1.5 dx upstream of the arc and the lowest particle level
     with the lip, so the lip acted half a spacing low: at dx = 0.25 m an opening of 2.88 m
-    instead of 3 m, and Cd 0.548 instead of 0.593 (docs/sluice.md).
+    instead of 3 m, and a jet contraction Cc of 0.60 instead of 0.65 (docs/sluice.md).
     """
     gates = {g.name for g in scene.geometry.radial_gates}
     return tuple(dataclasses.replace(w, side=Side.right) if w.name in gates else w

@@ -6,10 +6,11 @@ V_j = m_j / rho_j, give the fluid fraction
     phi(x) = clip( S_f / (1 - S_w), 0, 1 )      (0 where S_w > 0.9: inside a wall)
 
 which is 1 in the bulk and next to dynamic-boundary walls, 1/2 on a flat free surface and 0 in the
-air. On sections and fronts, phi is also 0 at points inside the walls' solids (:func:`solid_mask`:
-beyond a wall's face, inside a thin plate): there S_f / (1 - S_w) still counts the wall's fringe as
-water, so a section over a bed read 13.19 m of water at rest for 13 m, one through the baffle hole
-3.44 m for 3 m (dx = 0.25 m), as the VOF cells in a solid count phi = 0; velocity and pressure are Shepard-normalised over fluid particles only,
+air. On sections and fronts phi is also 0 at points inside the walls' solids
+(:func:`make_solid_mask`: beyond a wall's face, inside a thin plate), as VOF cells in a solid are:
+there S_f / (1 - S_w) still counts the wall's fringe as water (a section over a bed read 13.19 m
+of water at rest for 13 m, one through the baffle hole 3.44 m for 3 m, at dx = 0.25 m).
+Velocity and pressure are Shepard-normalised over fluid particles only,
 u(x) = sum_fluid V_j u_j W / S_f (Shepard 1968). On a section x = const from y0 to y1, sampled at
 spacing ds:
 
@@ -20,7 +21,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
-
 from scipy.spatial import cKDTree
 
 from scenes import geometry as geo
@@ -85,12 +85,6 @@ def interpolator(kernel_spec):
     if kernel_spec.name not in _INTERP:
         _INTERP[kernel_spec.name] = make_interpolator(kernel_spec.w)
     return _INTERP[kernel_spec.name]
-
-
-def solid_mask(scene: Scene, px: np.ndarray, py: np.ndarray, support: float) -> np.ndarray:
-    """True at the points (px, py) inside the solid of a wall as SPH lays its particles:
-    :func:`make_solid_mask` built and applied once."""
-    return make_solid_mask(scene, support)(px, py)
 
 
 def make_solid_mask(scene: Scene, support: float):
