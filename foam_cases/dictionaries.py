@@ -158,10 +158,11 @@ def line_parts(name: str, axis: str, fixed: float, along: np.ndarray, open_: np.
     read its bottom hole only), so no line crosses a solid. A run of one cell is a one-point
     `cloud`. (Clouds of every point would do the same, but foamlib takes minutes to parse a
     controlDict with thousands of points.)"""
+    def point(c):
+        return [fixed, float(c), z] if axis == "y" else [float(c), fixed, z]
+
     out = []
     for k, (a, b) in enumerate(open_runs(open_)):
-        def point(c):
-            return [fixed, float(c), z] if axis == "y" else [float(c), fixed, z]
         if b - a == 1:
             d = {"type": v1912.POINT_SET_TYPE, "axis": axis, "points": [point(along[a])]}
         else:
@@ -175,7 +176,7 @@ def part_name(name: str, k: int) -> str:
     return f"{name}_part{k}"
 
 
-def _row_range(grid: Grid, y_min, y_max) -> np.ndarray:
+def band_rows(grid: Grid, y_min, y_max) -> np.ndarray:
     """Row indices whose centres lie in [y_min, y_max] (None: the domain's bound)."""
     y_top = grid.y0 + grid.ny * grid.hy
     lo = grid.y0 if y_min is None else y_min
@@ -216,11 +217,11 @@ def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
             "writeControl": "timeStep", "writeInterval": 1}
     sets = []
     for sec in o.sections:
-        rows = _row_range(grid, sec.y_min, sec.y_max)
+        rows = band_rows(grid, sec.y_min, sec.y_max)
         sets += line_parts(section_set_name(sec.name), "y", float(sec.x), grid.yc[rows],
                            _column_at(grid, keep, sec.x)[rows], z)
     for fr in o.fronts:
-        for k, j in enumerate(_row_range(grid, fr.y_min, fr.y_max)):
+        for k, j in enumerate(band_rows(grid, fr.y_min, fr.y_max)):
             sets += line_parts(front_set_name(fr.name, k), "x", float(grid.yc[j]), grid.xc,
                                keep[j, :], z)
     if o.sections:
@@ -264,7 +265,7 @@ def section_sets(scene: Scene, grid: Grid, keep: np.ndarray, dz: float) -> list:
     section's height (default: the domain's): :func:`line_parts` of each column."""
     out = []
     for sec in scene.outputs.sections:
-        rows = _row_range(grid, sec.y_min, sec.y_max)
+        rows = band_rows(grid, sec.y_min, sec.y_max)
         for suffix, x, _w in section_columns(sec, grid):
             i = int(round((x - grid.x0) / grid.hx - 0.5))
             out += line_parts(section_column_set(sec.name, suffix), "y", x, grid.yc[rows],

@@ -14,7 +14,6 @@ exists, else from the field files at the output times.
 from __future__ import annotations
 
 import json
-import math
 import re
 from functools import lru_cache
 from pathlib import Path
@@ -22,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import v1912
-from .dictionaries import front_set_name, section_set_name
+from .dictionaries import band_rows, front_set_name, section_set_name
 from .errors import FoamError
 
 
@@ -175,9 +174,12 @@ def front_and_height(case: Path, scene=None) -> dict:
     o = scene.outputs
     column = next((s for s in o.sections if s.name == "column"), o.sections[0] if o.sections else None)
     sampled = _sampled(case)
-    # the front band's rows, by the row numbers the case was written with (a row with no fluid
-    # cell has no set; :func:`_read_set` gives None for it)
-    front_rows = int(math.ceil((o.fronts[0].y_max - o.fronts[0].y_min) / hy)) + 1 if o.fronts and hy else 0
+    # the front band's rows, as the case's sets were written (a row with no fluid cell has no
+    # set; :func:`_read_set` gives None for it)
+    front_rows = 0
+    if o.fronts and info.get("cell"):
+        from .staircase import make_grid
+        front_rows = len(band_rows(make_grid(scene, info["cell"]), o.fronts[0].y_min, o.fronts[0].y_max))
     if sampled and hy:
         ts = np.array(sorted(sampled))
         fronts, heights = [], {s.name: [] for s in o.sections}
