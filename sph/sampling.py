@@ -19,6 +19,8 @@ spacing ds:
 """
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 from numba import njit, prange
 from scipy.spatial import cKDTree
@@ -111,8 +113,13 @@ def make_solid_mask(scene: Scene, support: float):
         if len(line):
             walls.append((wall.side, line, nrm, cKDTree(line)))
 
+    done: dict[bytes, np.ndarray] = {}   # compare samples the same points at every time
+
     def mask(px, py) -> np.ndarray:
         pts = np.column_stack([np.ravel(px), np.ravel(py)])
+        key = hashlib.blake2b(pts.tobytes(), digest_size=16).digest()
+        if key in done:
+            return done[key]
         solid = np.zeros(len(pts), bool)
         for side, line, nrm, tree in walls:
             _d, k = tree.query(pts)
@@ -126,6 +133,8 @@ def make_solid_mask(scene: Scene, support: float):
                 solid |= inside & (s > 0) & (s <= thickness + support)
             else:
                 solid |= inside & (s < 0) & (s >= -(thickness + support))
+        solid.flags.writeable = False
+        done[key] = solid
         return solid
     return mask
 
