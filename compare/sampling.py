@@ -14,7 +14,7 @@ sums S_f = sum_fluid V_j W(x - x_j, h), S_w = sum_wall V_j W(x - x_j, h), V_j = 
     phi = clip(S_f / (1 - S_w), 0, 1)   (0 where S_w > 0.9 or inside a wall's solid),
     u = sum_fluid V_j u_j W / S_f,
 
-(Shepard-normalised over fluid particles; walls count in S_w only). The column is the midpoint
+(Shepard-normalised over fluid particles, an inflow buffer's among them; walls count in S_w only). The column is the midpoint
 rule at spacing ds. The neighbour search is a scipy cKDTree over the particles of one VTU, not
 the solver's numba cell-list interpolator: a VTU's particles are in id order, not cell-sorted,
 sample points are few (hundreds to a few ten thousands per frame), and a tree needs no compile
@@ -55,13 +55,14 @@ def kernel_table(name: str, n: int = 4097):
 
 
 class ParticleFrame:
-    """SPH particles at one time; walls (kind 1) count in the wall sum only.
+    """SPH particles at one time; walls (kind 1) count in the wall sum only, fluid (kind 0) and an
+    inflow buffer's water (kind 3) in the fluid sums, as in the solver's sampler.
 
     Parameters
     ----------
     x, y : particle positions [m]; vx, vy : velocity [m/s]; p : gauge pressure [Pa];
     m : mass per unit width [kg/m] (0 for massless repulsive-wall particles); rho : density
-    [kg/m^3]; kind : 0 fluid, 1 wall; h : smoothing length [m]; kernel : an ``sph.kernels`` name;
+    [kg/m^3]; kind : 0 fluid, 1 wall, 3 inflow buffer; h : smoothing length [m]; kernel : an ``sph.kernels`` name;
     solid : (px, py) -> bool, the points inside a wall's solid, where phi = 0 as in the solver's
     own sections (``sph.sampling.make_solid_mask``; None: no wall geometry).
     """
@@ -79,7 +80,7 @@ class ParticleFrame:
         self.support = q[-1] * self.h
         self.V = np.where(self.m > 0, self.m / np.where(self.rho > 0, self.rho, 1.0), 0.0)
         self.tree = cKDTree(np.column_stack([self.x, self.y]))
-        self.fluid = self.kind == 0
+        self.fluid = (self.kind == 0) | (self.kind == 3)
         self.solid = solid    # (px, py) -> bool: inside a wall's solid, phi = 0 there
 
     def points(self, px, py) -> dict[str, np.ndarray]:

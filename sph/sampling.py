@@ -1,7 +1,8 @@
 """Kernel interpolation of a particle state at points: fluid fraction, velocity, pressure.
 
 At a point x the kernel sums S_f = sum_fluid V_j W(x - x_j) and S_w = sum_wall V_j W(x - x_j),
-V_j = m_j / rho_j, give the fluid fraction
+V_j = m_j / rho_j, give the fluid fraction (an inflow buffer's particles, kind 3, are water here:
+they count in S_f, with their set velocity)
 
     phi(x) = clip( S_f / (1 - S_w), 0, 1 )      (0 where S_w > 0.9: inside a wall)
 
@@ -30,7 +31,7 @@ from scenes.model import Scene, Side
 from scenes.quantities import section_quantities  # noqa: F401  (re-exported: the one definition)
 
 from .compose import R
-from .effects.base import FLUID, INV_H, SUPPORT2, W_NORM
+from .effects.base import BUFFER, FLUID, INV_H, SUPPORT2, W_NORM
 
 
 def make_interpolator(kernel_w):
@@ -57,7 +58,7 @@ def make_interpolator(kernel_w):
                     if r2 >= support2 or m[j] == 0.0:
                         continue
                     vw = m[j] / rho[j] * w_norm * kernel_w(np.sqrt(r2) * inv_h)
-                    if kind[j] == FLUID:
+                    if kind[j] == FLUID or kind[j] == BUFFER:
                         sf += vw
                         su += vw * vx[j]
                         sv += vw * vy[j]

@@ -114,6 +114,18 @@ def test_hydrostatic_pressure_at_probes(source, pf, cf):
     assert np.isnan(air["u"]) if source == "particles" else air["u"] == U0
 
 
+def test_inflow_buffer_particles_are_water(pf):
+    """An inflow buffer's particles (kind 3) are water with a set velocity, as in the solver's
+    sampler: the same frame with its first 0.3 m as buffer samples the same fields."""
+    buffered = np.where((pf.kind == 0) & (pf.x < 0.3), 3, pf.kind)
+    bf = ParticleFrame(pf.x, pf.y, pf.vx, pf.vy, pf.p, pf.m, pf.rho, buffered, h=pf.h, kernel=pf.kernel)
+    px, py = np.array([0.1, 0.2, 0.5]), np.array([0.1, 0.15, 0.1])
+    a, b = pf.points(px, py), bf.points(px, py)
+    for key in ("phi", "u", "p"):
+        np.testing.assert_allclose(b[key], a[key], rtol=1e-12, err_msg=key)
+    assert np.all(b["phi"] > 0.99)
+
+
 def test_free_surface_phi_is_one_half_on_a_flat_surface(pf):
     x = np.full(200, 0.5)
     y = np.linspace(0.0, 0.4, 200)

@@ -146,6 +146,11 @@ def test_constant_head_buffer_is_open_and_at_least_one_kernel_support_wide():
     assert not on_inlet.any()
     buf = sim.kind == BUFFER
     assert buf.any() and sim.x[buf].max() < 0.1 and sim.x[buf].min() > 0.0
+    # the buffer is water to the sampler: full inside the zone, as beside it (it read phi = 0,
+    # as if the zone were a wall, before)
+    sim.evaluate()   # sorts the particles by cell, as the sampler needs
+    phi = sim.interpolate(np.array([0.05, 0.2]), np.array([0.3, 0.3]))[:, 0]
+    assert np.all(phi > 0.99), phi
     d = headed_box()
     d["effects"]["constant_head_inflow"]["zone_width"] = 0.05
     with pytest.raises(SceneError, match="constant_head_inflow.zone_width: 0.05 m"):
