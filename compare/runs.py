@@ -3,10 +3,12 @@
 The comparison's runs live under ``ROOT/<scene>[_<preset>]/compare/{sph,foam}/<key>``:
 
 - SPH key: ``scenes.scene_hash`` of the resolved scene (its dx and output interval included),
-  then the code version (``scenes.code_version``: release + git commit, ``.dirty`` for uncommitted
-  changes), so a run made by other code is not reused;
+  then the digest of the SPH solver's sources (``scenes.provenance.solver_digest``: ``sph/`` and
+  ``scenes/`` by content), so a run made by other solver code is not reused, while a commit that
+  changes only the docs, the report or the other solver reuses it;
 - VOF key: the hash of the scene with ``numerics.dx`` replaced by the cell size (VOF does not use
-  dx), then ``_cell<cell>`` and the code version: changing the SPH dx does not rerun VOF.
+  dx), then ``_cell<cell>`` and the digest of ``foam_cases/`` and ``scenes/``: changing the SPH
+  dx or the SPH code does not rerun VOF.
 
 A folder with ``meta.json`` is complete (both solvers write atomically) and is reused as it is;
 an SPH run stopped by a guard (``status = "unstable"``) is reused too, and compared up to its
@@ -68,19 +70,19 @@ def scene_dir(scene, root: Path) -> Path:
     return Path(root) / tag / "compare"
 
 
-def _version_tag() -> str:
-    """The code version in a folder name: a run made by other code is not reused."""
-    from scenes import code_version
-    return code_version().replace("+", "_")
+def _code_tag(solver: str) -> str:
+    """The solver's source digest in a folder name: a run made by other solver code is not reused."""
+    from scenes.provenance import solver_digest
+    return solver_digest(solver)
 
 
 def sph_path(scene, root: Path) -> Path:
-    return scene_dir(scene, root) / "sph" / f"{scene_hash(scene)}_{_version_tag()}"
+    return scene_dir(scene, root) / "sph" / f"{scene_hash(scene)}_{_code_tag('sph')}"
 
 
 def foam_path(scene, cell: float, root: Path) -> Path:
     canon = dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics, dx=cell))
-    return scene_dir(scene, root) / "foam" / f"{scene_hash(canon)}_cell{cell:g}_{_version_tag()}"
+    return scene_dir(scene, root) / "foam" / f"{scene_hash(canon)}_cell{cell:g}_{_code_tag('foam')}"
 
 
 def ensure_sph(scene, root: Path, say=print) -> tuple[Path, bool]:

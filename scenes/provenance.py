@@ -39,6 +39,35 @@ def code_version() -> str:
     return version
 
 
+# the packages whose sources decide a solver's results: its own and the scene contract
+SOLVER_SOURCES = {"sph": ("sph", "scenes"), "foam": ("foam_cases", "scenes")}
+
+
+def source_digest(packages: tuple[str, ...], root: Path | None = None) -> str:
+    """A digest of the .py and .toml files under the given folders of ``root`` (default: this
+    checkout; by relative path and content) and of the package version."""
+    try:
+        version = metadata.version("sphvof")
+    except metadata.PackageNotFoundError:
+        version = "0+unknown"
+    here = Path(root) if root is not None else Path(__file__).resolve().parent.parent
+    h = hashlib.sha1(version.encode())
+    for pkg in packages:
+        files = sorted(f for f in (here / pkg).rglob("*") if f.suffix in (".py", ".toml") and f.is_file())
+        for f in files:
+            h.update(str(f.relative_to(here)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def solver_digest(solver: str, root: Path | None = None) -> str:
+    """``<solver>-<digest>`` of the sources a solver's results depend on (``SOLVER_SOURCES``: its
+    package and ``scenes/``). The run caches (compare/runs.py, the studies) key on it, so a commit
+    that touches neither (the docs, compare's report, the other solver) reuses the runs on disk,
+    and any change that can alter a result reruns them. The git commit stays in every meta.json
+    (:func:`code_version`)."""
+    return f"{solver}-{source_digest(SOLVER_SOURCES[solver], root)}"
+
+
 @contextlib.contextmanager
 def atomic_folder(final: Path):
     """Yield a temporary folder beside ``final``; on success it replaces ``final`` in one rename,

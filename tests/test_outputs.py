@@ -82,3 +82,32 @@ def test_interrupted_run_leaves_no_folder(tmp_path):
     finally:
         output.Sampler.__call__ = orig
     assert not out.exists() and not any(tmp_path.iterdir())
+
+
+def test_run_caches_key_on_each_solvers_own_sources(tmp_path):
+    """compare's and the studies' run caches key on scenes.provenance.solver_digest: a change to
+    a solver's package or to scenes/ changes that solver's digest; a change elsewhere (the other
+    solver, compare/, the docs) changes neither."""
+    import shutil
+    from pathlib import Path
+
+    from scenes.provenance import solver_digest
+    repo = Path(__file__).resolve().parent.parent
+    for pkg in ("sph", "foam_cases", "scenes", "compare"):
+        shutil.copytree(repo / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    (tmp_path / "docs").mkdir()
+
+    def digests():
+        return solver_digest("sph", tmp_path), solver_digest("foam", tmp_path)
+
+    base = digests()
+    assert base == (solver_digest("sph", repo), solver_digest("foam", repo))
+    # (file changed, on top of the rows before it; does the SPH digest change, does the VOF one)
+    for path, expect in (("compare/report.py", (False, False)), ("docs/x.md", (False, False)),
+                         ("sph/solver.py", (True, False)), ("foam_cases/case.py", (False, True)),
+                         ("scenes/model.py", (True, True))):
+        f = tmp_path / path
+        f.write_text((f.read_text() if f.exists() else "") + "\n# changed\n")
+        now = digests()
+        assert (now[0] != base[0], now[1] != base[1]) == expect, path
+        base = now

@@ -3,12 +3,14 @@
 A run is a :class:`RunSpec`: solver, scene (built-in name or TOML path), preset, ``--set``
 overrides and resolution (SPH dx or VOF cell size [m]). Its cache key is the SHA-256 of
 
-    (scene hash of the resolved scene, solver, resolution, overrides, code version)
+    (scene hash of the resolved scene, solver, resolution, overrides, source digest)
 
 where the resolved scene is the scene after preset and overrides, with ``numerics.dx`` set to the
 resolution (for VOF, ``numerics.dx`` is replaced by the cell size, as compare/runs.py does: VOF
-does not read dx), and the code version is :func:`scenes.provenance.code_version` (package
-version + git commit + ``.dirty``). A run lives in ``ROOT/<key>/`` (``run/`` = the solver's output
+does not read dx), and the source digest is that of the solver's sources and of this package
+(:func:`RunSpec.code`: ``sph/`` or ``foam_cases/``, ``scenes/`` and ``sphvof/study/``, by content),
+so a commit elsewhere (the docs, compare, the other solver) reuses the runs; each result records
+the git version that computed it (:func:`scenes.provenance.code_version`). A run lives in ``ROOT/<key>/`` (``run/`` = the solver's output
 folder, ``result.json`` = what the study reads); the folder is written atomically, so it is
 complete or absent. Re-running a study computes only the specs whose folder is missing.
 
@@ -60,6 +62,11 @@ class RunSpec:
             ov.append(f"numerics.dx={self.resolution!r}")
         return load_scene(self.scene, preset=self.preset, overrides=ov)
 
+    def code(self) -> str:
+        """The digest of the sources this run's result depends on: its solver's and the study's."""
+        from scenes.provenance import solver_digest, source_digest
+        return f"{solver_digest(self.solver)}-study-{source_digest(('sphvof/study',))}"
+
     def key(self, version: str) -> str:
         from scenes import scene_hash
         scene = self.resolved()
@@ -94,7 +101,7 @@ def execute(spec_dict: dict, root: str, version: str) -> dict:
     """One run (a Dask task): compute it unless its folder is complete; return result.json."""
     from scenes.provenance import atomic_folder, write_json
     spec = RunSpec.from_dict(spec_dict)
-    key = spec.key(version)
+    key = spec.key(spec.code())
     hit = cached_result(Path(root), key)
     if hit is not None:
         return hit
@@ -145,7 +152,7 @@ def run_all(specs: list[RunSpec], root: Path, scheduler: str | None = None, work
     root = Path(root).resolve()
     root.mkdir(parents=True, exist_ok=True)
     version = code_version()
-    keys = [s.key(version) for s in specs]
+    keys = [s.key(s.code()) for s in specs]
     results: dict[str, dict] = {}
     for k in keys:
         hit = cached_result(root, k)
