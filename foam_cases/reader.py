@@ -25,7 +25,8 @@ from .dictionaries import band_rows, front_set_name, section_set_name
 from .errors import FoamError
 
 
-def _is_time(name: str) -> bool:
+def is_time_name(name: str) -> bool:
+    """Whether a case folder's entry is a time directory (its name a number: 0, 0.05, 1e-05)."""
     try:
         float(name)
         return True
@@ -37,12 +38,12 @@ def output_times(case: Path) -> list[float]:
     """Times with written fields (alpha.water present), ascending, 0 included."""
     case = Path(case)
     return sorted(float(p.name) for p in case.iterdir()
-                  if p.is_dir() and _is_time(p.name) and (p / "alpha.water").exists())
+                  if p.is_dir() and is_time_name(p.name) and (p / "alpha.water").exists())
 
 
 def _time_dir(case: Path, t: float) -> Path:
     for p in Path(case).iterdir():
-        if p.is_dir() and _is_time(p.name) and abs(float(p.name) - t) < 1e-9:
+        if p.is_dir() and is_time_name(p.name) and abs(float(p.name) - t) < 1e-9:
             return p
     raise FoamError(f"no time directory {t:g} in {case}; available: {output_times(case)}")
 
@@ -127,7 +128,7 @@ def _sampled(case: Path) -> dict[float, Path]:
     base = Path(case) / "postProcessing" / "lines"
     if not base.is_dir():
         return {}
-    return {float(p.name): p for p in base.iterdir() if p.is_dir() and _is_time(p.name)}
+    return {float(p.name): p for p in base.iterdir() if p.is_dir() and is_time_name(p.name)}
 
 
 def set_files(folder: Path, set_name: str, field: str) -> list[Path]:

@@ -17,7 +17,7 @@ from scenes.provenance import code_version, write_json
 from . import dictionaries as dicts
 from . import v1912
 from .errors import FoamError
-from .reader import _is_time
+from .reader import is_time_name
 
 
 class LogWatch:
@@ -116,7 +116,7 @@ def _stream(cmd: list[str], case: Path, log: Path, end_time: float, quiet: bool)
 def _clean_results(case: Path) -> None:
     for p in case.iterdir():
         if p.is_dir() and (p.name.startswith("processor") or p.name == "postProcessing"
-                           or p.name == "VTK" or _is_time(p.name) and float(p.name) > 0):
+                           or p.name == "VTK" or is_time_name(p.name) and float(p.name) > 0):
             shutil.rmtree(p)
 
 
@@ -125,7 +125,7 @@ def _prune_unlisted_times(case: Path, times: tuple[float, ...]) -> None:
         return
     keep = {round(t, 9) for t in times} | {0.0}
     for p in case.iterdir():
-        if p.is_dir() and _is_time(p.name) and round(float(p.name), 9) not in keep:
+        if p.is_dir() and is_time_name(p.name) and round(float(p.name), 9) not in keep:
             shutil.rmtree(p)
 
 
@@ -180,7 +180,7 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
         raise FoamError(f"interFoam stopped at t = {watch.t:.6g} s before endTime {end_time:g} s "
                         f"without an error in {log}; the last lines:\n{watch.relevant()}")
     if np > 1:
-        if any(_is_time(p.name) and float(p.name) > 0 for p in (case / "processor0").iterdir()):
+        if any(is_time_name(p.name) and float(p.name) > 0 for p in (case / "processor0").iterdir()):
             v1912.tool(case, "reconstructPar", log="log.reconstructPar")
         for p in case.glob("processor*"):
             shutil.rmtree(p)

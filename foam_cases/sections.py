@@ -32,7 +32,7 @@ from scenes.quantities import section_quantities
 
 from .dictionaries import SECTIONS_FO, section_column_set, section_columns
 from .errors import FoamError
-from .reader import _is_time, set_files
+from .reader import is_time_name, set_files
 from .staircase import make_grid
 
 SECTION_COLUMNS = ["t", "section", "x", "depth", "mean_u", "max_u", "q"]
@@ -99,7 +99,7 @@ def section_series(case: Path, scene) -> list[tuple]:
     grid = make_grid(scene, info["cell"]) if info.get("cell") else None
     if grid is None:
         raise FoamError(f"{case}/sphvof.json gives no cell size; rewrite the case")
-    folders = sorted(((float(p.name), p) for p in base.iterdir() if p.is_dir() and _is_time(p.name)))
+    folders = sorted(((float(p.name), p) for p in base.iterdir() if p.is_dir() and is_time_name(p.name)))
     (_, y_lo), (_, y_hi) = scene.geometry.domain.lower, scene.geometry.domain.upper
     rows = []
     start = []

@@ -26,7 +26,6 @@ spline, repulsive walls, artificial viscosity alphas).
 """
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -299,12 +298,12 @@ def markdown(rows: list[dict], cols) -> str:
 
 
 def write_csv(path: Path, rows: list[dict], cols) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow([c[0] for c in cols])
-        for r in rows:
-            w.writerow([("" if r.get(c[0]) is None else (f"{r[c[0]]:.6g}" if isinstance(r[c[0]], float) else r[c[0]]))
-                        for c in cols])
+    """A study table (one row per dict, the columns ``cols``) through the writer of every series,
+    ``scenes.provenance.write_csv``; floats to 6 significant digits, a missing value empty."""
+    from scenes.provenance import write_csv as write_table
+    write_table(path, [c[0] for c in cols],
+                [["" if r.get(c[0]) is None else (f"{r[c[0]]:.6g}" if isinstance(r[c[0]], float) else r[c[0]])
+                  for c in cols] for r in rows])
 
 
 def pareto_chart(path: Path, res: dict, scene) -> None:
