@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .quantities import UNITS, depth_profile, front_position, probe_values, section_quantities
-from .sampling import CellFrame, FrontBand, ParticleFrame, ProbePoint, SectionLine, scene_locations
+from .sampling import CellFrame, ParticleFrame, scene_locations
 
 
 @dataclass(frozen=True)

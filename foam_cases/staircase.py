@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scenes import geometry as geo
-from scenes.model import ArcTo, OpeningKind, Scene, Side, Wall
+from scenes.model import OpeningKind, Scene, Side, Wall
 
 from .errors import MeshError
 

@@ -88,7 +88,7 @@ def _validate_geometry(scene: Scene) -> None:
 
 def _validate_structures(scene: Scene) -> None:
     g = scene.geometry
-    (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
+    (x0, _), (x1, _) = g.domain.lower, g.domain.upper
     for k, b in enumerate(g.baffles):
         key = f"geometry.baffles[{k}]"
         if not x0 < b.x < x1:
@@ -213,7 +213,7 @@ def _validate_numerics(scene: Scene) -> None:
 
 
 def _validate_outputs(scene: Scene) -> None:
-    o, end = scene.outputs, scene.numerics.end_time
+    o = scene.outputs
     for k, t in enumerate(o.times):
         # times after end_time are allowed and not reached: a shortened run (--set
         # numerics.end_time=...) keeps the scene's output times up to its end

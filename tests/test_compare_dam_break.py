@@ -10,9 +10,7 @@ import shutil
 import subprocess
 import tempfile
 import time
-from pathlib import Path
 
-import numpy as np
 import pytest
 
 pytestmark = pytest.mark.foam

@@ -4,7 +4,6 @@ outlets, MPI, failure detection, clear errors. Marked ``foam``; CI installs Open
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest

@@ -1,7 +1,6 @@
 """The scene contract: TOML <-> dataclasses one to one, presets, overrides, and clear errors."""
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import pytest

@@ -42,7 +42,7 @@ def outlet_crossed(i, x, y, prm, off):
 
 def outlet_segments(scene) -> list[tuple[float, ...]]:
     """(ax, ay, nx, ny, tx, ty, length) of each outlet opening, n the domain box's outward normal."""
-    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    (x0, _), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
     out = []
     for op in scene.geometry.openings:
         if op.kind is not OpeningKind.outlet:
