@@ -95,7 +95,8 @@ def test_paper_dam_break_front(dam_paper):
                    "alpha = 1.2 (an artificial viscosity of ~0.017 m^2/s, Re ~ 13) holds the whole column up, "
                    "and a wedge of fluid a few particles thick clings to the massless wall under summation "
                    "density with the clamped EOS. Neither a smooth wall (particles 1.3 mm apart: +48 %) nor "
-                   "alpha = 0.01 (+44 %), nor both (+44 %), nor an unclamped EOS (+33 %, front -26 %) meets it. "
+                   "alpha = 0.01 (+44 %), nor both (+44 %), nor an unclamped EOS (+33 %, front -26 %), nor c0 = 12 "
+                   "or 17 m/s (+52 / +54 %) meets it; Shepard-normalised summation lets a particle through the bed. "
                    "Strict, so meeting the criteria turns this red")
 @pytest.mark.parametrize("which", ["dam_paper"])
 def test_dam_break_against_martin_moyce(which, request):
