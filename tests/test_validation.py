@@ -82,6 +82,31 @@ def test_modern_dam_break_against_martin_moyce(dam_modern):
     assert dev["height_max_abs_deviation_tau_le_3"] < 0.05, dev["height_deviation"]
 
 
+@pytest.fixture(scope="module")
+def dam_modern_fine(tmp_path_factory):
+    return _dam_break(tmp_path_factory, "modern", [])   # the preset's own dx = 2 mm
+
+
+@pytest.mark.slow
+def test_modern_dam_break_at_its_default_dx(dam_modern_fine):
+    """The default preset at its own dx = 2 mm (0.4 s, about 90 s on 2 cores): the column height
+    within issue 2's 5 % (measured 4.8 % at worst), and the front within 20 %, a regression
+    bound on the measured 18.3 % (the 15 % criterion is the strict xfail below)."""
+    meta, dev = dam_modern_fine
+    assert meta["status"] == "ok"
+    assert dev["height_max_abs_deviation_tau_le_3"] < 0.05, dev["height_deviation"]
+    assert dev["front_max_abs_deviation_T_1_3"] < 0.20, dev["front_deviation"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 2's 15 % on the front, not met at the default dx = 2 mm: 18.3 % at "
+                   "T = 1.2 (14.5 % at 4 mm). The lead grows with refinement and interFoam at 2.5 mm shows it too "
+                   "(+16.8 % at T = 1): the experiment's front is slow while its gate is removed (docs/sph.md)")
+def test_modern_front_within_15_percent_at_its_default_dx(dam_modern_fine):
+    meta, dev = dam_modern_fine
+    assert dev["front_max_abs_deviation_T_1_3"] < 0.15, dev["front_deviation"]
+
+
 def test_paper_dam_break_front(dam_paper):
     """The paper's Table 1 set-up: its front lags the experiment by 6-12 % for T in [1, 3]
     (alpha = 1.2 at c0 = 24 m/s is an artificial viscosity of about 0.017 m^2/s, Re ~ 13)."""
