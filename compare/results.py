@@ -74,7 +74,8 @@ class SPHRun:
             from sph.solver import lattice_kernel_sum
             m_f = rho0 / lattice_kernel_sum(KERNELS[num["kernel"]], num["h"], dx)
         m_w = rho0 * dx * dx if s.effects.dynamic_boundary is not None else 0.0
-        return np.where((kind == 0) | (kind == 3), m_f, m_w)   # 3: an inflow buffer's water
+        from sph.effects.base import WATER
+        return np.where(np.isin(kind, WATER), m_f, m_w)
 
     def frame(self, t: float) -> ParticleFrame:
         import meshio

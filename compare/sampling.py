@@ -80,7 +80,8 @@ class ParticleFrame:
         self.support = q[-1] * self.h
         self.V = np.where(self.m > 0, self.m / np.where(self.rho > 0, self.rho, 1.0), 0.0)
         self.tree = cKDTree(np.column_stack([self.x, self.y]))
-        self.fluid = (self.kind == 0) | (self.kind == 3)
+        from sph.effects.base import WATER   # here, not at import: sph pulls in numba
+        self.fluid = np.isin(self.kind, WATER)
         self.solid = solid    # (px, py) -> bool: inside a wall's solid, phi = 0 there
 
     def points(self, px, py) -> dict[str, np.ndarray]:

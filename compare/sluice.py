@@ -188,7 +188,7 @@ def _fluid_points(run, t: float):
     alpha.water >= 1/2 (the same fluid/air split the section quantities use)."""
     fr = run.frame(t)
     if run.source == "SPH":
-        fl = fr.kind == 0
+        fl = fr.fluid
         return fr.x[fl], fr.y[fl], fr.vx[fl], fr.vy[fl], fr.p[fl]
     wet = fr.alpha >= 0.5
     return fr.C[wet, 0], fr.C[wet, 1], fr.U[wet, 0], fr.U[wet, 1], fr.p[wet]

@@ -142,7 +142,7 @@ class Simulation:
             # summation on the initial lattice must give rho0 exactly, or the bulk starts with a
             # spurious pressure (0.34 % density = 2 kPa for the paper's dam break)
             # (the inflow buffer's water too: it becomes fluid and enters the fluid's sums)
-            water = np.isin(self.particles.kind, (P.FLUID, P.BUFFER))
+            water = np.isin(self.particles.kind, P.WATER)
             self.particles.m[water] = scene.fluid.rho0 / lattice_kernel_sum(self.kernel, h, n.dx)
         self.num = derive(scene, self.particles)
         self.compiled = C.compose(self.kernel.name, self.effects, eos_function(scene.effects.tait_eos),

@@ -38,6 +38,7 @@ FLUID = 0
 WALL = 1
 GONE = 2    # a fluid particle removed by an outlet: sorted into a sink cell no loop visits
 BUFFER = 3  # an inflow buffer particle: moves at its set velocity, density set (sph.effects.inflow)
+WATER = (FLUID, BUFFER)  # the kinds that are water: to the samplers, the masses and the volume
 
 # fixed slots of the parameter vector (SI units); effects' own parameters follow from N_COMMON
 H, INV_H, W_NORM, F_NORM, SUPPORT2, C0, RHO0, B, GAMMA, GX, GY, ETA2, NU, DT_FIXED, CFL, MAX_DEV, DT_VISC, VERLET_STEPS, EXPANSION_GUARD, WALL_RHO_MIN = range(20)
