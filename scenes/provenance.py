@@ -13,13 +13,17 @@ from importlib import metadata
 from pathlib import Path
 
 
+def _package_version() -> str:
+    try:
+        return metadata.version("sphvof")
+    except metadata.PackageNotFoundError:
+        return "0+unknown"
+
+
 def code_version() -> str:
     """The package version, plus the git commit (and '.dirty' with a digest of the uncommitted
     changes) when run from a checkout."""
-    try:
-        version = metadata.version("sphvof")
-    except metadata.PackageNotFoundError:
-        version = "0+unknown"
+    version = _package_version()
     here = Path(__file__).resolve().parent.parent
     try:
         sha = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
@@ -46,12 +50,8 @@ SOLVER_SOURCES = {"sph": ("sph", "scenes"), "foam": ("foam_cases", "scenes")}
 def source_digest(packages: tuple[str, ...], root: Path | None = None) -> str:
     """A digest of the .py and .toml files under the given folders of ``root`` (default: this
     checkout; by relative path and content) and of the package version."""
-    try:
-        version = metadata.version("sphvof")
-    except metadata.PackageNotFoundError:
-        version = "0+unknown"
     here = Path(root) if root is not None else Path(__file__).resolve().parent.parent
-    h = hashlib.sha1(version.encode())
+    h = hashlib.sha1(_package_version().encode())
     for pkg in packages:
         files = sorted(f for f in (here / pkg).rglob("*") if f.suffix in (".py", ".toml") and f.is_file())
         for f in files:

@@ -67,13 +67,13 @@ class RunSpec:
         from scenes.provenance import solver_digest, source_digest
         return f"{solver_digest(self.solver)}-study-{source_digest(('sphvof/study',))}"
 
-    def key(self, version: str) -> str:
+    def key(self) -> str:
         from scenes import scene_hash
         scene = self.resolved()
         if self.solver == "foam":
             scene = dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics, dx=self.resolution))
         blob = json.dumps({"scene": scene_hash(scene), "solver": self.solver, "resolution": self.resolution,
-                           "options": list(self.overrides), "code": version}, sort_keys=True)
+                           "options": list(self.overrides), "code": self.code()}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
     def to_dict(self) -> dict:
@@ -101,7 +101,7 @@ def execute(spec_dict: dict, root: str, version: str) -> dict:
     """One run (a Dask task): compute it unless its folder is complete; return result.json."""
     from scenes.provenance import atomic_folder, write_json
     spec = RunSpec.from_dict(spec_dict)
-    key = spec.key(spec.code())
+    key = spec.key()
     hit = cached_result(Path(root), key)
     if hit is not None:
         return hit
@@ -152,7 +152,7 @@ def run_all(specs: list[RunSpec], root: Path, scheduler: str | None = None, work
     root = Path(root).resolve()
     root.mkdir(parents=True, exist_ok=True)
     version = code_version()
-    keys = [s.key(s.code()) for s in specs]
+    keys = [s.key() for s in specs]
     results: dict[str, dict] = {}
     for k in keys:
         hit = cached_result(root, k)
