@@ -48,7 +48,7 @@ def _scene_of(meta_scene: dict):
     for w in d.get("geometry", {}).get("walls", []):   # the loader rejects an explicit default 0.0
         if w.get("thickness", None) == 0.0:
             w.pop("thickness")
-    return scene_from_dict(d, preset)
+    return scene_from_dict(d, preset, force=True)   # it ran: what --force let through reopens
 
 
 class SPHRun:

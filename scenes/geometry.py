@@ -36,6 +36,32 @@ def path_pieces(wall: Wall):
         p0 = seg.to
 
 
+def path_length(wall: Wall) -> float:
+    """Length of the wall path [m]."""
+    total = 0.0
+    for kind, data in path_pieces(wall):
+        if kind == "line":
+            (x0, y0), (x1, y1) = data
+            total += math.hypot(x1 - x0, y1 - y0)
+        else:
+            _, radius, _, sweep = data
+            total += abs(sweep) * radius
+    return total
+
+
+def path_extent(wall: Wall) -> tuple[float, float, float, float]:
+    """(x_min, y_min, x_max, y_max) enclosing the wall path; an arc counts its whole circle."""
+    xs, ys = [wall.start[0]], [wall.start[1]]
+    for seg in wall.segments:
+        xs.append(seg.to[0])
+        ys.append(seg.to[1])
+        if isinstance(seg, ArcTo):
+            r = math.hypot(seg.to[0] - seg.center[0], seg.to[1] - seg.center[1])
+            xs += [seg.center[0] - r, seg.center[0] + r]
+            ys += [seg.center[1] - r, seg.center[1] + r]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
 def path_polyline(wall: Wall, spacing: float) -> np.ndarray:
     """Vertices of the wall path with arcs sampled at most ``spacing`` apart, shape (M, 2)."""
     pts = [np.asarray(wall.start, float)]

@@ -52,7 +52,15 @@ def read_raw(scene: str | Path) -> tuple[dict, str]:
         if not path.is_file():
             raise SceneError(f"scene: file {str(scene)!r} does not exist; "
                              f"allowed: a TOML file or a built-in name ({', '.join(builtin_names())})")
-        text, origin = path.read_text(), str(path.resolve())
+        origin = str(path.resolve())
+        try:
+            text = path.read_bytes().decode("utf-8")
+        except UnicodeDecodeError as err:
+            raise SceneError(f"scene: {origin} is not UTF-8 text (byte {err.object[err.start]:#04x} at "
+                             f"offset {err.start}); allowed: a TOML file encoded as UTF-8") from None
+        except OSError as err:
+            raise SceneError(f"scene: cannot read {origin}: {err.strerror}; allowed: a readable "
+                             "TOML file") from None
     else:
         name = str(scene)
         if name not in builtin_names():
@@ -78,13 +86,23 @@ def _merge(base: dict, over: dict) -> dict:
 
 def apply_preset(raw: dict, preset: str | None) -> tuple[dict, str]:
     presets = raw.get("presets", {})
+    if not isinstance(presets, dict):
+        raise SceneError(f"presets: {presets!r} is not a table; allowed: [presets.NAME] tables")
+    for name, table in presets.items():
+        if not isinstance(table, dict):
+            raise SceneError(f"presets.{name}: {table!r} is not a table; allowed: a [presets.{name}] "
+                             "table of scene keys")
     chosen = preset if preset is not None else raw.get("default_preset", "")
+    if not isinstance(chosen, str):
+        raise SceneError(f"default_preset: {chosen!r} is not a string; allowed: the name of a "
+                         "[presets.NAME] table")
     data = {k: v for k, v in raw.items() if k not in LOADER_KEYS}
     if not chosen:
         return data, ""
     if chosen not in presets:
         allowed = ", ".join(sorted(presets)) or "none (this scene has no presets)"
-        raise SceneError(f"--preset: {chosen!r} is not a preset of this scene; allowed: {allowed}")
+        key = "--preset" if preset is not None else "default_preset"
+        raise SceneError(f"{key}: {chosen!r} is not a preset of this scene; allowed: {allowed}")
     return _merge(data, presets[chosen]), chosen
 
 
@@ -247,23 +265,26 @@ def _build(cls: type, table: dict, prefix: str) -> Any:
     return cls(**kwargs)
 
 
-def scene_from_dict(data: dict, preset: str = "") -> model.Scene:
-    """Convert a plain table (after preset and overrides) into a validated Scene."""
+def scene_from_dict(data: dict, preset: str = "", force: bool = False) -> model.Scene:
+    """Convert a plain table (after preset and overrides) into a validated Scene; ``force``
+    skips the refusals a user may override (:func:`scenes.validate.validate`)."""
+    if not isinstance(data, dict):
+        raise SceneError(f"scene: {data!r} is not a table; allowed: a TOML table of scene keys")
     data = dict(data)
     data["preset"] = preset
     scene = _build(model.Scene, data, "")
     from .validate import validate  # geometry checks need the whole scene
-    validate(scene)
+    validate(scene, force=force)
     return scene
 
 
 def load_scene(scene: str | Path, preset: str | None = None,
-               overrides: list[str] | tuple[str, ...] = ()) -> model.Scene:
+               overrides: list[str] | tuple[str, ...] = (), force: bool = False) -> model.Scene:
     """Load a built-in scene name or a TOML path, apply a preset and ``--set`` overrides."""
     raw, _origin = read_raw(scene)
     data, chosen = apply_preset(raw, preset)
     data = apply_overrides(data, overrides)
-    return scene_from_dict(data, chosen)
+    return scene_from_dict(data, chosen, force=force)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -6,13 +6,28 @@ Each failure raises :class:`scenes.loader.SceneError` naming the key, the value 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
 from . import geometry as geo
-from .model import DtMode, Scene
+from .model import DtMode, OpeningKind, Scene
 
 MIN_PARTICLES_ACROSS_OPENING = 3
+# a scene's name and its preset's name make up its default output folder (runs/NAME_PRESET/...):
+# identifiers only, so that nothing a scene says places output elsewhere
+SCENE_NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
+# walls, regions, openings and outputs name OpenFOAM patches and function objects and CSV rows
+PART_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
+# walls may stand this fraction of the domain's larger side outside the domain box
+WALL_MARGIN = 0.1
+# the geometric checks sample the walls at dx/4, but at no more than this many points, so that
+# validation takes well under a second whatever dx is (a finer dx is the cost limit's business)
+MAX_CHECK_POINTS = 50_000
+# cells of the raster on which the containment check floods the water's reach
+CONTAINMENT_CELLS = 1_000_000
+MAX_ASPECT = 1.0e4       # the domain's longer side over its shorter one
+MAX_GRAVITY = 1000.0     # m/s^2
 
 
 def _err(msg: str):
@@ -20,19 +35,79 @@ def _err(msg: str):
     raise SceneError(msg)
 
 
-def validate(scene: Scene) -> None:
+def validate(scene: Scene, force: bool = False) -> None:
+    """Raise :class:`scenes.loader.SceneError` for the first thing wrong with ``scene``.
+
+    ``force`` skips the refusals that a deliberate user may override: water that the walls do
+    not hold (:func:`_validate_containment`)."""
+    _validate_names(scene)
+    _validate_extent(scene)
     _validate_geometry(scene)
     _validate_effects(scene)
     _validate_numerics(scene)
     _validate_outputs(scene)
+    if not force:
+        _validate_containment(scene)
 
 
-def _validate_geometry(scene: Scene) -> None:
+def _validate_names(scene: Scene) -> None:
+    for key, value in (("name", scene.name), ("preset", scene.preset)):
+        if key == "preset" and not value:
+            continue
+        if not SCENE_NAME.fullmatch(value):
+            _err(f"{key}: {value!r} is not an identifier; allowed: 1-64 letters, digits, '_' or '-' "
+                 "(it names the output folder)")
+    g, o = scene.geometry, scene.outputs
+    groups = (("geometry.walls", g.walls), ("geometry.water", g.water), ("geometry.openings", g.openings),
+              ("geometry.baffles", g.baffles), ("geometry.radial_gates", g.radial_gates),
+              ("outputs.probes", o.probes), ("outputs.sections", o.sections), ("outputs.fronts", o.fronts))
+    for key, items in groups:
+        for k, item in enumerate(items):
+            if not PART_NAME.fullmatch(item.name):
+                _err(f"{key}[{k}].name: {item.name!r}; allowed: 1-64 letters, digits, '_', '-' or '.', "
+                     "starting with a letter, digit or '_' (it names OpenFOAM patches and CSV rows)")
+
+
+def check_spacing(scene: Scene) -> float:
+    """The wall sampling of the geometric checks: dx/4, coarsened to at most MAX_CHECK_POINTS."""
+    total = sum(geo.path_length(w) for w in geo.all_walls(scene.geometry))
+    return max(scene.numerics.dx / 4, total / MAX_CHECK_POINTS)
+
+
+def _validate_extent(scene: Scene) -> None:
+    """Everything lies in (or, for walls, near) the domain box: checked on the end points before
+    anything is sampled, so a wall 10 km away costs nothing."""
     g = scene.geometry
     (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
     if not (x1 > x0 and y1 > y0):
         _err(f"geometry.domain: lower {g.domain.lower} must lie below and left of upper "
              f"{g.domain.upper}; allowed: lower < upper in x and y")
+    if not math.isfinite((x1 - x0) * (y1 - y0)):
+        _err(f"geometry.domain: {g.domain.lower}-{g.domain.upper} is too large to compute with; "
+             "allowed: a finite box")
+    aspect = max(x1 - x0, y1 - y0) / min(x1 - x0, y1 - y0)
+    if aspect > MAX_ASPECT:
+        _err(f"geometry.domain: {g.domain.lower}-{g.domain.upper} is {aspect:.3g} times longer than it is "
+             f"wide; allowed: at most {MAX_ASPECT:g}")
+    g_abs = math.hypot(*scene.fluid.g)
+    if not g_abs <= MAX_GRAVITY:
+        _err(f"fluid.g: {scene.fluid.g} has |g| = {g_abs:.4g} m/s^2; allowed: |g| <= {MAX_GRAVITY:g} m/s^2 "
+             "(100 times the earth's, as in a centrifuge)")
+    margin = WALL_MARGIN * max(x1 - x0, y1 - y0)
+    for k, wall in enumerate(g.walls):
+        if not wall.segments:
+            _err(f"geometry.walls[{k}].segments: empty for wall {wall.name!r}; allowed: at least one")
+        wx0, wy0, wx1, wy1 = geo.path_extent(wall)
+        if wx0 < x0 - margin or wy0 < y0 - margin or wx1 > x1 + margin or wy1 > y1 + margin:
+            _err(f"geometry.walls[{k}]: wall {wall.name!r} reaches ({wx0:.4g}, {wy0:.4g})-({wx1:.4g}, "
+                 f"{wy1:.4g}) m; allowed: within {margin:.4g} m of geometry.domain "
+                 f"{g.domain.lower}-{g.domain.upper}")
+
+
+def _validate_geometry(scene: Scene) -> None:
+    import shapely
+    g = scene.geometry
+    (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
     if not g.water:
         _err("geometry.water: no water region; allowed: at least one [[geometry.water]] polygon")
     _validate_structures(scene)
@@ -41,12 +116,11 @@ def _validate_geometry(scene: Scene) -> None:
     if len(set(names)) != len(names):
         _err(f"geometry.walls: duplicate names {names} (baffles and gates included); allowed: unique names")
     for k, wall in enumerate(g.walls):
-        if not wall.segments:
-            _err(f"geometry.walls[{k}].segments: empty for wall {wall.name!r}; allowed: at least one")
         for seg_k, r0, r1 in geo.arc_radius_mismatch(wall):
             _err(f"geometry.walls[{k}].segments[{seg_k}]: arc ends are {r0:.6g} m and {r1:.6g} m from "
                  f"the centre; allowed: both ends on one circle (equal radii)")
     dx = scene.numerics.dx
+    spacing = check_spacing(scene)
     for k, region in enumerate(g.water):
         key = f"geometry.water[{k}].polygon"
         if len(region.polygon) < 3:
@@ -56,24 +130,34 @@ def _validate_geometry(scene: Scene) -> None:
             if name not in gate_names:
                 _err(f"geometry.water[{k}].cut_by: {name!r} is not a radial gate; allowed: "
                      f"{', '.join(gate_names) or 'none (the scene has no [[geometry.radial_gates]])'}")
-        if geo.polygon_area(region.polygon) <= 0.0:
-            _err(f"{key}: the polygon of {region.name!r} has zero area; allowed: a simple polygon")
         for p in region.polygon:
             if not (x0 - 1e-12 <= p[0] <= x1 + 1e-12 and y0 - 1e-12 <= p[1] <= y1 + 1e-12):
                 _err(f"{key}: point {tuple(p)} of {region.name!r} is outside the domain "
                      f"{g.domain.lower}-{g.domain.upper}; allowed: inside geometry.domain")
+        if geo.polygon_area(region.polygon) <= 0.0:
+            _err(f"{key}: the polygon of {region.name!r} has zero area; allowed: a simple polygon")
+        reason = shapely.is_valid_reason(shapely.Polygon(region.polygon))
+        if reason != "Valid Geometry":
+            _err(f"{key}: the polygon of {region.name!r} is not simple ({reason}); allowed: a simple "
+                 "polygon, whose edges meet only at their shared corners")
         # no wall may pass through the inside of a water region (touching its edge is fine)
         polygon = geo.water_polygon(g, region)
+        if len(polygon) < 3 or geo.polygon_area(polygon) <= 0.0:
+            _err(f"geometry.water[{k}].cut_by: the gates {list(region.cut_by)} leave no water of "
+                 f"{region.name!r}; allowed: gates that cut off part of the region")
+        shape = shapely.Polygon(polygon)
         for wall in walls:
-            pts, _ = geo.sample_path(wall, dx / 4)
+            pts, _ = geo.sample_path(wall, spacing)
             if len(pts) == 0:
                 continue
-            inside = geo.points_in_polygon(pts, polygon)
-            deep = inside & (geo.distance_to_polygon_edges(pts, polygon) > 0.5 * dx)
-            if deep.any():
-                p = pts[np.argmax(deep)]
+            inside = pts[shapely.contains_xy(shape, pts[:, 0], pts[:, 1])]
+            deep = inside[shapely.distance(shape.exterior, shapely.points(inside)) > 0.5 * dx]
+            if len(deep):
+                p = deep[0]
                 _err(f"{key}: water region {region.name!r} lies across wall {wall.name!r} at "
                      f"({p[0]:.4g}, {p[1]:.4g}); allowed: water on the fluid side of every wall")
+
+
     for k, op in enumerate(g.openings):
         for end in (op.start, op.end):
             if not (x0 - 1e-9 <= end[0] <= x1 + 1e-9 and y0 - 1e-9 <= end[1] <= y1 + 1e-9):
@@ -88,13 +172,18 @@ def _validate_geometry(scene: Scene) -> None:
 
 def _validate_structures(scene: Scene) -> None:
     g = scene.geometry
-    (x0, _), (x1, _) = g.domain.lower, g.domain.upper
+    (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
+    margin = WALL_MARGIN * max(x1 - x0, y1 - y0)
     for k, b in enumerate(g.baffles):
         key = f"geometry.baffles[{k}]"
         if not x0 < b.x < x1:
             _err(f"{key}.x: {b.x:g} m; allowed: inside the domain ({x0:g}, {x1:g}) m")
         if not b.top > b.bottom:
             _err(f"{key}.top: {b.top:g} m <= bottom {b.bottom:g} m; allowed: top > bottom")
+        for name, v in (("bottom", b.bottom), ("top", b.top)):
+            if not y0 - margin <= v <= y1 + margin:
+                _err(f"{key}.{name}: {v:g} m; allowed: within {margin:.4g} m of the domain's "
+                     f"height [{y0:g}, {y1:g}] m")
         holes = b.holes()
         for lo, hi in holes:
             if lo < b.bottom - 1e-9 or hi > b.top + 1e-9:
@@ -106,6 +195,15 @@ def _validate_structures(scene: Scene) -> None:
                      f"allowed: separate holes of height {b.hole_height:g} m")
     for k, gt in enumerate(g.radial_gates):
         key = f"geometry.radial_gates[{k}]"
+        if not x0 < gt.sill_x < x1:
+            _err(f"{key}.sill_x: {gt.sill_x:g} m; allowed: inside the domain ({x0:g}, {x1:g}) m")
+        for name, v, lo, hi in (("sill", gt.sill, y0, y1), ("top", gt.top, y0, y1 + margin),
+                                ("radius", gt.radius, 0.0, max(x1 - x0, y1 - y0))):
+            if not lo <= v <= hi:
+                _err(f"{key}.{name}: {v:g} m; allowed: [{lo:.4g}, {hi:.4g}] m (the gate in the domain)")
+        if not gt.sill + gt.trunnion_height <= y1 + margin:
+            _err(f"{key}.trunnion_height: {gt.trunnion_height:g} m puts the trunnion above the domain; "
+                 f"allowed: sill + trunnion_height <= {y1 + margin:.4g} m")
         rise = gt.trunnion_height - gt.opening
         if not abs(rise) < gt.radius:
             _err(f"{key}.trunnion_height: {gt.trunnion_height:g} m puts the trunnion {rise:g} m above the "
@@ -123,7 +221,9 @@ def narrowest_opening(scene: Scene) -> tuple[float | None, str]:
     if len(walls) < 2:
         return None, ""
     dx = scene.numerics.dx
-    sampled = [(w.name, geo.sample_path(w, dx / 4)[0]) for w in walls]
+    spacing = check_spacing(scene)
+    touch, peel = max(dx / 2, 2 * spacing), max(3 * dx, 6 * spacing)
+    sampled = [(w.name, geo.sample_path(w, spacing)[0]) for w in walls]
     best, where = math.inf, ""
     for a in range(len(sampled)):
         for b in range(a + 1, len(sampled)):
@@ -132,28 +232,24 @@ def narrowest_opening(scene: Scene) -> tuple[float | None, str]:
                 if len(pa) == 0 or len(pb) == 0:
                     break
                 d, pi, pj = _closest(pa, pb)
-                if d >= dx / 2:
+                if d >= touch:
                     if d < best:
                         mid = 0.5 * (pi + pj)
                         best = d
                         where = f"between walls {na!r} and {nb!r} near ({mid[0]:.4g}, {mid[1]:.4g})"
                     break
                 contact = 0.5 * (pi + pj)
-                pa = pa[np.hypot(*(pa - contact).T) > 3 * dx]
-                pb = pb[np.hypot(*(pb - contact).T) > 3 * dx]
+                pa = pa[np.hypot(*(pa - contact).T) > peel]
+                pb = pb[np.hypot(*(pb - contact).T) > peel]
     return (best, where) if math.isfinite(best) else (None, "")
 
 
 def _closest(pa: np.ndarray, pb: np.ndarray):
-    best, bi, bj = math.inf, None, None
-    for start in range(0, len(pa), 2048):
-        blk = pa[start:start + 2048]
-        d2 = ((blk[:, None, :] - pb[None, :, :]) ** 2).sum(-1)
-        k = int(np.argmin(d2))
-        if d2.flat[k] < best:
-            i, j = divmod(k, len(pb))
-            best, bi, bj = float(d2.flat[k]), blk[i], pb[j]
-    return math.sqrt(best), bi, bj
+    """The closest pair of points of pa and pb: (distance, point of pa, point of pb)."""
+    from scipy.spatial import cKDTree
+    d, j = cKDTree(pb).query(pa)
+    i = int(np.argmin(d))
+    return float(d[i]), pa[i], pb[j[i]]
 
 
 def _validate_effects(scene: Scene) -> None:
@@ -210,6 +306,69 @@ def _validate_numerics(scene: Scene) -> None:
         _err(f"numerics.dt: {n.dt:g} with dt_mode = 'fixed'; allowed: dt > 0 s")
     if n.dt_mode is DtMode.fixed and n.dt > n.end_time:
         _err(f"numerics.dt: {n.dt:g} s exceeds end_time {n.end_time:g} s; allowed: dt <= end_time")
+    if n.c0 <= 0.0 and n.reference_speed <= 0.0 and math.hypot(*scene.fluid.g) == 0.0:
+        _err(f"numerics.reference_speed: 0 with fluid.g = {scene.fluid.g} leaves no speed to scale "
+             "c0 by (the default is sqrt(2 g H)); allowed: numerics.reference_speed > 0 or "
+             "numerics.c0 > 0 when there is no gravity")
+
+
+def _validate_containment(scene: Scene) -> None:
+    """The walls hold the water: on a raster of the domain (cells of dx, coarser for a large
+    domain), the cells water can reach from its regions without crossing a wall must not touch
+    the domain's edge at or below the water's highest level (seen along gravity), except where
+    an opening is. Water can drain out there by gravity alone, and a particle that leaves the
+    domain stops an SPH run. Edges above that level (a tank lower than the domain) may be open:
+    only a splash gets there."""
+    import shapely
+    from scipy import ndimage
+    g = scene.geometry
+    (x0, y0), (x1, y1) = g.domain.lower, g.domain.upper
+    cs = max(scene.numerics.dx, math.sqrt((x1 - x0) * (y1 - y0) / CONTAINMENT_CELLS))
+    nx, ny = max(1, math.ceil((x1 - x0) / cs)), max(1, math.ceil((y1 - y0) / cs))
+    hx, hy = (x1 - x0) / nx, (y1 - y0) / ny
+
+    def mark(points: np.ndarray, grid: np.ndarray) -> None:
+        i = np.clip(np.floor((points[:, 0] - x0) / hx).astype(np.int64), 0, nx - 1)
+        j = np.clip(np.floor((points[:, 1] - y0) / hy).astype(np.int64), 0, ny - 1)
+        grid[i, j] = True
+
+    step = 0.25 * min(hx, hy)
+    solid = np.zeros((nx, ny), bool)
+    for wall in geo.all_walls(g):
+        n = max(1, math.ceil(geo.path_length(wall) / step))
+        mark(geo.sample_path(wall, geo.path_length(wall) / n)[0], solid)
+    cx = x0 + (np.arange(nx) + 0.5) * hx
+    cy = y0 + (np.arange(ny) + 0.5) * hy
+    X, Y = np.meshgrid(cx, cy, indexing="ij")
+    water = np.zeros((nx, ny), bool)
+    for region in g.water:
+        water |= shapely.contains_xy(shapely.Polygon(geo.water_polygon(g, region)), X, Y)
+    labels, _ = ndimage.label(~solid)    # 4-connected: a diagonal wall of marked cells is shut
+    reach = np.isin(labels, np.unique(labels[water & ~solid]))
+    reach[labels == 0] = False
+    edge = np.zeros((nx, ny), bool)
+    edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = True
+    open_cells = np.zeros((nx, ny), bool)
+    for op in g.openings:
+        a, b = np.asarray(op.start, float), np.asarray(op.end, float)
+        n = max(2, math.ceil(np.hypot(*(b - a)) / step) + 1)
+        mark(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a), open_cells)
+    open_cells = ndimage.binary_dilation(open_cells)
+    leak = reach & edge & ~open_cells
+    gx, gy = scene.fluid.g
+    g_abs = math.hypot(gx, gy)
+    if g_abs > 0:
+        # elevation against gravity; the water's top is its highest polygon corner
+        up = (-gx / g_abs, -gy / g_abs)
+        top = max(p[0] * up[0] + p[1] * up[1] for r in g.water for p in r.polygon)
+        leak &= X * up[0] + Y * up[1] <= top + max(hx, hy)
+    if leak.any():
+        i, j = np.argwhere(leak)[0]
+        region = g.water[0].name if len(g.water) == 1 else "the water"
+        _err(f"geometry.walls: {region!r} can flow out of the domain near ({cx[i]:.4g}, {cy[j]:.4g}) m, "
+             "where no wall or opening holds it; allowed: walls that hold the water (every way from "
+             "it to the domain's edge at or below its level blocked, or an [[geometry.openings]] "
+             "there), or --force to run it anyway")
 
 
 def _validate_outputs(scene: Scene) -> None:

@@ -12,6 +12,11 @@ from .kernels import KERNELS
 
 BYTES_PER_PARTICLE = 8 * 24  # state, sorted copies, accelerations, cell ids (float64/int64)
 
+# The largest run started without --force. A scene beyond one of these is most often a slip (dx
+# in mm, end_time in ms, g of 1e300), and building it would take minutes or all memory before the
+# first step; `sphvof check` prints the estimate against them.
+LIMITS = {"particles": 2_000_000, "steps": 10_000_000, "memory_mb": 4_000.0}
+
 
 @dataclass(frozen=True)
 class SphNumerics:
@@ -64,8 +69,97 @@ def dt_limits(scene: Scene, h: float, c0: float, speed: float, accel: float) -> 
     return lim
 
 
-def derive(scene: Scene, particles=None) -> SphNumerics:
-    """h, c0, particle mass, counts, each dt limit (and which binds), steps and memory."""
+def _time_step(scene: Scene) -> tuple[float, dict, str]:
+    """(dt, the limits at rest, the binding limit's name or 'fixed') before any particle exists."""
+    n = scene.numerics
+    h = n.h_over_dx * n.dx
+    c0, ref = speed_of_sound(scene)
+    g_abs = math.hypot(*scene.fluid.g)
+    limits = dt_limits(scene, h, c0, 0.0, g_abs)
+    binding = min(limits, key=limits.get)
+    if n.dt_mode is DtMode.fixed:
+        return n.dt, limits, "fixed"
+    # during the run the acoustic limit also sees the flow speed (about the reference speed)
+    moving = dt_limits(scene, h, c0, ref, g_abs)
+    return min(moving.values()), limits, min(moving, key=moving.get)
+
+
+def estimate(scene: Scene) -> dict:
+    """The run's size from the scene alone, before anything is built: particles (fluid from the
+    water's area, walls from their length and layers), steps (end_time / dt), and memory
+    (particles, the cell list over the guard box, the wall raster) [MB]."""
+    from scenes import geometry as geo
+
+    from .compose import CELLS_PER_SUPPORT
+    from .solver import guard_box
+    n, eff, g = scene.numerics, scene.effects, scene.geometry
+    dx = n.dx
+    fluid = sum(geo.polygon_area(geo.water_polygon(g, r)) for r in g.water) / dx**2
+    if eff.dynamic_boundary is not None:
+        lines, spacing = eff.dynamic_boundary.layers, dx
+    elif eff.repulsive_wall is not None:
+        lines, spacing = eff.repulsive_wall.layers, eff.repulsive_wall.spacing or dx
+    else:
+        lines, spacing = 0, dx
+    wall = sum(geo.path_length(w) for w in geo.all_walls(g)) * lines / spacing
+    support = KERNELS[n.kernel.value].support * n.h_over_dx * dx
+    x0, y0, x1, y1 = guard_box(scene)
+    cs = support / CELLS_PER_SUPPORT
+    cells = ((x1 - x0) / cs + 3) * ((y1 - y0) / cs + 3)
+    raster = min(((x1 - x0) / (dx / 4)) * ((y1 - y0) / (dx / 4)), 32e6)   # solver.solid_raster
+    dt, _, binding = _time_step(scene)
+    steps = n.end_time / dt if dt > 0 else math.inf
+    memory = ((fluid + wall) * BYTES_PER_PARTICLE + 8 * cells + raster) / 1e6
+    return {"particles": fluid + wall, "fluid": fluid, "wall": wall, "steps": steps, "dt": dt,
+            "dt_binding": binding, "memory_mb": memory, "grid_cells": cells}
+
+
+def check_budget(scene: Scene, est: dict | None = None) -> dict:
+    """Raise SceneError, naming the key to change, when the estimated run exceeds LIMITS, holds
+    no fluid, or takes a fixed dt above the acoustic stability limit (CFL 1); return the
+    estimate. ``--force`` skips this."""
+    from scenes import SceneError
+    est = est or estimate(scene)
+    n = scene.numerics
+    over = "the limit without --force"
+    if not est["particles"] <= LIMITS["particles"]:
+        fits = n.dx * math.sqrt(est["particles"] / LIMITS["particles"])
+        raise SceneError(f"numerics.dx: {n.dx:g} m gives an estimated {est['particles']:.3g} particles "
+                         f"({est['fluid']:.3g} fluid, {est['wall']:.3g} wall); allowed: at most "
+                         f"{LIMITS['particles']:,} ({over}; dx >= {fits:.3g} m fits)")
+    if not est["fluid"] >= 1.0:
+        raise SceneError(f"numerics.dx: {n.dx:g} m is too coarse for the water ({est['fluid'] * n.dx**2:.3g} "
+                         f"m^2 holds {est['fluid']:.2g} particles of dx^2); allowed: dx small enough "
+                         "to place fluid particles in geometry.water")
+    if n.dt_mode is DtMode.fixed:
+        h = n.h_over_dx * n.dx
+        c0, ref = speed_of_sound(scene)
+        stable = h / (c0 + ref)
+        if n.dt > stable:
+            raise SceneError(f"numerics.dt: {n.dt:g} s is above the acoustic stability limit h / (c0 + U) = "
+                             f"{stable:.3g} s (h = {h:.3g} m, c0 = {c0:.3g} m/s, U = {ref:.3g} m/s); "
+                             f"allowed: dt <= {stable:.3g} s, or --force to run it anyway")
+    if not est["steps"] <= LIMITS["steps"]:
+        dt, binding = est["dt"], est["dt_binding"]
+        key = {"fixed": "numerics.dt", "force": "fluid.g", "viscous": "fluid.nu"}.get(binding, "numerics.end_time")
+        value = {"numerics.dt": n.dt, "fluid.g": scene.fluid.g, "fluid.nu": scene.fluid.nu}.get(key, n.end_time)
+        raise SceneError(f"{key}: {value} gives an estimated {est['steps']:.3g} steps to end_time "
+                         f"{n.end_time:g} s (dt ~ {dt:.3g} s, the {binding} limit); allowed: at most "
+                         f"{LIMITS['steps']:,} steps ({over})")
+    if not est["memory_mb"] <= LIMITS["memory_mb"]:
+        raise SceneError(f"numerics.dx: {n.dx:g} m needs an estimated {est['memory_mb']:.4g} MB "
+                         f"({est['particles']:.3g} particles, a cell list of {est['grid_cells']:.3g} cells "
+                         f"over the domain); allowed: at most {LIMITS['memory_mb']:.0f} MB ({over})")
+    return est
+
+
+def derive(scene: Scene, particles=None, force: bool = False) -> SphNumerics:
+    """h, c0, particle mass, counts, each dt limit (and which binds), steps and memory.
+
+    Without ``particles`` it builds them, after :func:`check_budget` (unless ``force``) has
+    refused a scene too large to build, holding no fluid or with an unstable fixed dt."""
+    from scenes import SceneError
+
     from .particles import make_particles
     n = scene.numerics
     h = n.h_over_dx * n.dx
@@ -74,20 +168,22 @@ def derive(scene: Scene, particles=None) -> SphNumerics:
     c0, ref = speed_of_sound(scene)
     gamma = scene.effects.tait_eos.gamma
     g_abs = math.hypot(*scene.fluid.g)
+    dt, limits, binding = _time_step(scene)
     if particles is None:
+        if not force:
+            check_budget(scene)
         particles = make_particles(scene, c0, support)
-    limits = dt_limits(scene, h, c0, 0.0, g_abs)
-    binding = min(limits, key=limits.get)
+        if particles.n_fluid + particles.n_buffer == 0 and not force:
+            raise SceneError(f"numerics.dx: {n.dx:g} m places no fluid particle in geometry.water "
+                             "(the lattice of spacing dx misses every region); allowed: a finer dx")
     warnings = []
+    binding = "fixed" if n.dt_mode is DtMode.fixed else min(limits, key=limits.get)
     if n.dt_mode is DtMode.fixed:
-        dt = n.dt
-        if dt > limits[binding]:
-            warnings.append(f"fixed dt = {dt:g} s exceeds the {binding} limit {limits[binding]:.3g} s "
+        lim = min(limits.values())
+        if dt > lim:
+            name = min(limits, key=limits.get)
+            warnings.append(f"fixed dt = {dt:g} s exceeds the {name} limit {lim:.3g} s "
                             f"(CFL {n.cfl:g}); the run may go unstable")
-        binding = "fixed"
-    else:
-        # during the run the acoustic limit also sees the flow speed (about the reference speed)
-        dt = min(dt_limits(scene, h, c0, ref, g_abs).values())
     if c0 < 10.0 * ref * 0.999:
         warnings.append(f"c0 = {c0:.3g} m/s is below 10 x the reference speed {ref:.3g} m/s: "
                         f"density errors may exceed 1 % (compressibility error ~ (U/c0)^2 = "
@@ -99,7 +195,7 @@ def derive(scene: Scene, particles=None) -> SphNumerics:
         n_fluid=particles.n_fluid, n_wall=particles.n_wall, n_buffer=particles.n_buffer,
         wall_spacing=particles.wall_spacing,
         dt_limits=limits, dt_binding=binding, dt=dt,
-        estimated_steps=int(math.ceil(n.end_time / dt)),
+        estimated_steps=int(math.ceil(min(n.end_time / dt, 2.0**62))) if dt > 0 else 2**62,
         estimated_memory_mb=n_total * BYTES_PER_PARTICLE / 1e6, warnings=tuple(warnings))
 
 

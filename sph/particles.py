@@ -119,7 +119,9 @@ def fluid_points(scene: Scene, walls: np.ndarray, wall_spacing: float, massive: 
         # fluid must not overlap the wall particles: a dynamic-boundary layer sits dx from the
         # first fluid row, a repulsive wall line dx/2 from it
         clearance = 0.75 * dx if scene.effects.dynamic_boundary is not None else 0.4 * dx
-        d, _ = cKDTree(walls).query(p)
+        # bounded: only whether a wall particle is within the clearance matters (d = inf beyond),
+        # and an unbounded query from the bulk to wall lines costs seconds at fine dx
+        d, _ = cKDTree(walls).query(p, distance_upper_bound=clearance)
         ok = d >= clearance
         p, v, s = p[ok], v[ok], s[ok]
     return p, v, s

@@ -16,7 +16,8 @@ from sph.solver import Simulation
 
 def moving_block(effects: dict, u: float, openings=(), n=10, dx=0.01, end=0.05, half=0.2) -> dict:
     """An n x n block at rest density moving at (u, 0) with no gravity and no walls: no pressure
-    gradient and no velocity divergence, so every particle moves at exactly u."""
+    gradient and no velocity divergence, so every particle moves at exactly u. Nothing holds
+    this water, so the loader takes it with ``force = True`` only."""
     return {
         "name": "block",
         "geometry": {"domain": {"lower": [-half, -half], "upper": [half, half]}, "walls": [],
@@ -34,7 +35,7 @@ OUTLET = {"name": "out", "kind": "outlet", "start": [0.2, -0.2], "end": [0.2, 0.
 
 def test_outlet_removes_exactly_the_crossed_particles_and_counts_their_volume():
     u, t_end = 2.0, 0.06
-    sim = Simulation(scene_from_dict(moving_block({"outlet": {}}, u, [OUTLET], end=t_end)))
+    sim = Simulation(scene_from_dict(moving_block({"outlet": {}}, u, [OUTLET], end=t_end), force=True))
     x0 = sim.x.copy()
     m0 = sim.mass()
     sim.run(events=np.arange(0.01, t_end + 1e-9, 0.01))
@@ -50,7 +51,7 @@ def test_outlet_removes_exactly_the_crossed_particles_and_counts_their_volume():
 
 def test_without_an_outlet_effect_leaving_particles_stop_the_run():
     from sph.solver import SimulationUnstable
-    sim = Simulation(scene_from_dict(moving_block({}, 2.0, [], end=0.2)))
+    sim = Simulation(scene_from_dict(moving_block({}, 2.0, [], end=0.2), force=True))
     with pytest.raises(SimulationUnstable, match="left the domain"):
         sim.run(events=[0.2])
 
@@ -76,7 +77,7 @@ def test_calm_reach_relaxes_speed_exponentially():
     v0, v_max, tau, t_end = 3.0, 1.0, 0.05, 0.1
     calm = {"calm_reach": {"x_start": -0.5, "x_end": 0.5, "max_speed": v_max, "relaxation_time": tau,
                            "ramp": 0.0}}
-    sim = Simulation(scene_from_dict(moving_block(calm, v0, end=t_end, n=6, half=0.5)))
+    sim = Simulation(scene_from_dict(moving_block(calm, v0, end=t_end, n=6, half=0.5), force=True))
     sim.run(events=[t_end])
     expected = v_max + (v0 - v_max) * math.exp(-t_end / tau)
     # time integration error ~ (dt / tau)^2 with dt ~ 2e-4 s: far below the 0.1 % asserted

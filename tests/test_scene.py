@@ -78,6 +78,11 @@ side = "both"
 [[geometry.water]]
 name = "w"
 polygon = [[0.0, 0.0], [0.9, 0.0], [0.9, 0.5], [0.0, 0.5]]
+[[geometry.openings]]
+name = "downstream"
+kind = "outlet"
+start = [2.0, 0.0]
+end = [2.0, 1.0]
 [effects.tait_eos]
 [effects.continuity_density]
 [effects.gravity]

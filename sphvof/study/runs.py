@@ -60,7 +60,8 @@ class RunSpec:
         ov = list(self.overrides)
         if self.solver == "sph":
             ov.append(f"numerics.dx={self.resolution!r}")
-        return load_scene(self.scene, preset=self.preset, overrides=ov)
+        # a study runs its cases on purpose, the unstable and the large alike: no refusals
+        return load_scene(self.scene, preset=self.preset, overrides=ov, force=True)
 
     def code(self) -> str:
         """The digest of the sources this run's result depends on: its solver's and the study's."""

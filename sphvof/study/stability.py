@@ -141,7 +141,7 @@ def sph_metrics(result: dict, scene) -> dict:
     from sph.solver import solid_raster
     run = Path(result["folder"]) / "run"
     fr = frames(run)
-    num = derive(scene)
+    num = derive(scene, force=True)
     solid, sf = solid_raster(scene, num)
     rho0 = scene.fluid.rho0
     gx, gy = scene.fluid.g

@@ -36,14 +36,14 @@ def _sph(scene, out: Path) -> dict:
     from sph.solver import SimulationUnstable
     diagnosis = None
     try:
-        run_sph(scene, out, quiet=True)
+        run_sph(scene, out, quiet=True, force=True)   # the study's cases are deliberate
         status = "ok"
     except SimulationUnstable as err:
         status, diagnosis = "unstable", err.diagnosis
     meta = json.loads((out / "meta.json").read_text())
     num = meta["numerics"]
     return {
-        "status": status, "diagnosis": diagnosis, "warnings": list(num.get("warnings") or derive(scene).warnings),
+        "status": status, "diagnosis": diagnosis, "warnings": list(num.get("warnings") or derive(scene, force=True).warnings),
         "size": meta["particles"]["total"], "size_unit": "particles", "fluid": meta["particles"]["fluid"],
         "steps": meta["steps"], "t_end": meta["t_end"], "end_time": scene.numerics.end_time,
         "solver_s": meta["solver_seconds"], "compile_s": meta["compile_seconds"],
