@@ -16,27 +16,29 @@ and ``last_good.vtu``; then :class:`sph.solver.SimulationUnstable` is raised to 
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import io
 import json
 import math
-import pickle
 import platform
 import shutil
 import sys
 import time
+import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
 
-from scenes import code_version, scene_hash, scene_to_dict
+from scenes import SceneError, code_version, scene_hash, scene_to_dict
 from scenes.model import Scene
 from scenes.provenance import atomic_folder, replace_folder, write_csv, write_json
 from scenes.quantities import front_points, front_x
 
 from .compose import threads
 from .sampling import front_position, make_solid_mask, section_quantities
-from .solver import Simulation, SimulationUnstable
+from .solver import RunInterrupted, Simulation, SimulationUnstable
 
 
 def output_times(scene: Scene) -> list[float]:
@@ -179,33 +181,84 @@ def checkpoint_times(scene: Scene) -> list[float]:
     return [round(k * dt, 12) for k in range(1, n + 1) if k * dt < end - 1e-9]
 
 
+CHECKPOINT_MANIFEST = "checkpoint.json"
+CHECKPOINT_FORMAT = 1
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _manifest_digest(body: dict) -> str:
+    """The manifest's own checksum: sha256 of its other entries as canonical JSON."""
+    return _sha256(json.dumps({k: v for k, v in body.items() if k != "sha256"}, sort_keys=True).encode())
+
+
+def _json_bytes(data) -> bytes:
+    """Plain JSON, floats written exactly (repr), no conversion of unknown types: a value JSON
+    cannot hold is an error here, not a silently different record after a resume."""
+    return json.dumps(data, allow_nan=True).encode()
+
+
+def _write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
+
+
 class Checkpointer:
-    """At each checkpoint time, the solver state (``checkpoint.npz``) and the observers' records
-    (``resume.pkl``) in the run's work folder, both written through a rename."""
+    """At each checkpoint time, in the run's work folder: the solver state
+    (``checkpoint-NNNN.npz``, arrays), the observers' records (``resume-NNNN.json``: output
+    entries, sampled rows, mass and resume times) and last ``checkpoint.json``, the manifest:
+    scene hash, t, the two file names with their sha256, and its own checksum. Each file is
+    written through a rename and the manifest names files of its own checkpoint only, so a run
+    killed at any moment leaves the previous complete checkpoint or the new one, never a mix;
+    files no manifest names are removed after the manifest is written."""
 
     def __init__(self, folder: Path, times: list[float], fields: "FieldWriter", sampler: "Sampler",
-                 extra: dict):
+                 extra: dict, scene: Scene):
         self.folder, self.times, self.fields, self.sampler, self.extra = folder, times, fields, sampler, extra
+        self.scene_hash = scene_hash(scene)
+        self.t: float | None = None     # the time of the last checkpoint written or restored
 
     def __call__(self, sim: Simulation) -> None:
-        if not any(abs(sim.t - t) < 1e-9 for t in self.times):
+        k = next((i for i, t in enumerate(self.times) if abs(sim.t - t) < 1e-9), None)
+        if k is None:
             return
-        sim.save_checkpoint(self.folder / "checkpoint.npz")
-        rec = {"t": sim.t, "entries": self.fields.entries, "extra": self.extra,
-               "sampler": {k: getattr(self.sampler, k) for k in ("sections", "probes", "fronts", "volumes")}}
-        tmp = self.folder / ".resume.pkl.tmp"
-        tmp.write_bytes(pickle.dumps(rec))
-        tmp.replace(self.folder / "resume.pkl")
+        npz, rec_name = f"checkpoint-{k + 1:04d}.npz", f"resume-{k + 1:04d}.json"
+        sim.save_checkpoint(self.folder / npz)
+        rec = {"t": sim.t, "entries": [list(e) for e in self.fields.entries], "extra": self.extra,
+               "sampler": {k: [list(r) for r in getattr(self.sampler, k)] for k in SAMPLER_RECORDS}}
+        rec_bytes = _json_bytes(rec)
+        _write_bytes(self.folder / rec_name, rec_bytes)
+        body = {"format": CHECKPOINT_FORMAT, "scene_hash": self.scene_hash, "t": sim.t,
+                "files": {npz: _sha256((self.folder / npz).read_bytes()), rec_name: _sha256(rec_bytes)}}
+        body["sha256"] = _manifest_digest(body)
+        write_json(self.folder / CHECKPOINT_MANIFEST, body)
+        self.t = sim.t
+        remove_checkpoint_files(self.folder, keep=set(body["files"]))
 
-    def restore(self, sim: Simulation) -> None:
-        rec = pickle.loads((self.folder / "resume.pkl").read_bytes())
-        sim.load_checkpoint(self.folder / "checkpoint.npz")
-        if abs(sim.t - rec["t"]) > 1e-12:
-            raise RuntimeError(f"checkpoint.npz (t = {sim.t}) and resume.pkl (t = {rec['t']}) disagree")
-        self.fields.entries = list(rec["entries"])
-        for k, v in rec["sampler"].items():
-            setattr(self.sampler, k, list(v))
+    def restore(self, sim: Simulation, state: dict) -> None:
+        """Continue from ``state`` (:func:`read_checkpoint`'s verified content)."""
+        sim.load_checkpoint(state["arrays"])
+        rec = state["record"]
+        self.fields.entries = [(float(t), str(name)) for t, name in rec["entries"]]
+        for k in SAMPLER_RECORDS:
+            setattr(self.sampler, k, [tuple(r) for r in rec["sampler"][k]])
         self.extra.update(rec["extra"])
+        self.t = sim.t
+
+
+SAMPLER_RECORDS = ("sections", "probes", "fronts", "volumes")
+
+
+def remove_checkpoint_files(folder: Path, keep: set[str] = frozenset()) -> None:
+    """Remove the checkpoint files in ``folder`` (all, or all but ``keep`` and the manifest)."""
+    for path in list(folder.glob("checkpoint-*.npz")) + list(folder.glob("resume-*.json")):
+        if path.name not in keep:
+            path.unlink(missing_ok=True)
+    if not keep:
+        (folder / CHECKPOINT_MANIFEST).unlink(missing_ok=True)
 
 
 def work_folder(out: Path) -> Path:
@@ -213,14 +266,77 @@ def work_folder(out: Path) -> Path:
     return out.with_name(f".{out.name}.partial")
 
 
-def resumable(out: Path, scene: Scene) -> bool:
-    """A killed run of this very scene left a checkpoint to continue from."""
+def _corrupt(path: Path, why: str) -> SceneError:
+    return SceneError(f"--resume: the checkpoint {path} {why}; it cannot be resumed from: rerun "
+                      "without --resume to start again at t = 0 (the work folder is replaced)")
+
+
+def read_checkpoint(out: Path, scene: Scene) -> dict | None:
+    """The checkpoint a killed run of this very scene left beside ``out``, read and verified:
+    {'t', 'arrays' (the solver state), 'record' (the observers'), 'folder'}. None when there is
+    none (no work folder, no manifest, or the manifest of another scene: a fresh start).
+
+    Raises :class:`scenes.SceneError`, naming the file, when the checkpoint is damaged: a
+    manifest that is not the one written (unreadable, or its own checksum differs), a file it
+    names missing or with another sha256, arrays or records that do not read back or disagree
+    on t. All of it is checked before anything is compiled."""
     work = work_folder(Path(out))
+    mpath = work / CHECKPOINT_MANIFEST
     try:
-        stamp = json.loads((work / "scene_hash.json").read_text())
-    except (OSError, ValueError):
-        return False
-    return stamp.get("scene_hash") == scene_hash(scene) and (work / "resume.pkl").exists()
+        raw = mpath.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as err:
+        raise _corrupt(mpath, f"cannot be read ({err.strerror})") from None
+    try:
+        man = json.loads(raw)
+        ok = isinstance(man, dict) and man.get("sha256") == _manifest_digest(man)
+    except (ValueError, UnicodeDecodeError):
+        ok = False
+    if not ok:
+        raise _corrupt(mpath, "is not a manifest sphvof wrote (unreadable, or edited: its "
+                              "checksum differs)")
+    if man.get("format") != CHECKPOINT_FORMAT:
+        raise _corrupt(mpath, f"has format {man.get('format')!r}; this sphvof reads format "
+                              f"{CHECKPOINT_FORMAT}")
+    if man.get("scene_hash") != scene_hash(scene):
+        return None
+    files = man.get("files") or {}
+    data = {}
+    for name, digest in files.items():
+        path = work / name
+        try:
+            data[name] = path.read_bytes()
+        except OSError:
+            raise _corrupt(path, f"named by {CHECKPOINT_MANIFEST} is missing") from None
+        if _sha256(data[name]) != digest:
+            raise _corrupt(path, f"is damaged (its sha256 differs from the one in {CHECKPOINT_MANIFEST}: "
+                                 "truncated or overwritten)")
+    npz = next((n for n in files if n.endswith(".npz")), None)
+    rec = next((n for n in files if n.endswith(".json")), None)
+    if npz is None or rec is None:
+        raise _corrupt(mpath, "names no state (.npz) or no records (.json)")
+    try:
+        with np.load(io.BytesIO(data[npz]), allow_pickle=False) as d:
+            arrays = {k: d[k] for k in Simulation.CHECKPOINT_ARRAYS}
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+        raise _corrupt(work / npz, f"does not read back ({type(err).__name__}: {err})") from None
+    try:
+        record = json.loads(data[rec])
+        t_rec = float(record["t"])
+        _ = [record["entries"], record["extra"]] + [record["sampler"][k] for k in SAMPLER_RECORDS]
+    except (ValueError, UnicodeDecodeError, KeyError, TypeError) as err:
+        raise _corrupt(work / rec, f"does not read back ({type(err).__name__}: {err})") from None
+    t = float(arrays["t"])
+    if not (t == t_rec == float(man.get("t", math.nan))):
+        raise _corrupt(mpath, f"disagrees with its files on t ({man.get('t')!r}, {t!r}, {t_rec!r})")
+    return {"t": t, "arrays": arrays, "record": record, "folder": work}
+
+
+def resumable(out: Path, scene: Scene) -> bool:
+    """A killed run of this very scene left a checkpoint to continue from; a damaged one raises
+    :class:`scenes.SceneError` (see :func:`read_checkpoint`)."""
+    return read_checkpoint(out, scene) is not None
 
 
 def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None = None,
@@ -229,19 +345,25 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
 
     Without checkpoints (``numerics.checkpoint_interval = 0``) the run writes into a temporary
     folder that replaces ``out`` when complete. With checkpoints it writes into ``.OUT.partial``
-    beside ``out``, saves a restart state every interval, and renames the folder to ``out`` when
-    complete; ``resume = True`` continues a killed run from its last checkpoint (the scene must
-    be the same: its hash is checked) and ends with the same result as an uninterrupted run,
-    bit for bit (the same events, the same deterministic loops)."""
+    beside ``out``, saves a restart state every interval (:class:`Checkpointer`), and renames the
+    folder to ``out`` when complete; ``resume = True`` continues a killed run from its last
+    checkpoint (the scene must be the same: its hash is checked) and ends with the same result as
+    an uninterrupted run, bit for bit (the same events, the same deterministic loops). The
+    checkpoint is verified (:func:`read_checkpoint`) before the solver is built and compiled.
+
+    SIGINT or SIGTERM stop the run with :class:`sph.solver.RunInterrupted` (its
+    ``checkpoint_t`` and ``checkpoint_folder`` name the checkpoint kept for ``--resume``, None
+    when there is none); no ``out`` is written."""
     out = Path(out)
     t_start = time.perf_counter()
+    checkpoints = checkpoint_times(scene)
+    state = read_checkpoint(out, scene) if resume and checkpoints else None
     sim = sim or Simulation(scene)
     times = output_times(scene)
     samples = sample_times(scene)
-    checkpoints = checkpoint_times(scene)
     status, diagnosis = "ok", None
     if checkpoints:
-        folder_cm = _work_folder(out, scene, resume)
+        folder_cm = _work_folder(out, keep=state is not None)
     else:
         folder_cm = atomic_folder(out)
     with folder_cm as tmp:
@@ -250,10 +372,11 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
         sim.warm_up()  # compile before the bar starts: its ETA is the solver's
         extra = {"mass_initial": sim.mass(), "resumed_at": []}
         observers = [fields, sampler]
+        ckpt = None
         if checkpoints:
-            ckpt = Checkpointer(tmp, checkpoints, fields, sampler, extra)
-            if resume and (tmp / "resume.pkl").exists():
-                ckpt.restore(sim)
+            ckpt = Checkpointer(tmp, checkpoints, fields, sampler, extra, scene)
+            if state is not None:
+                ckpt.restore(sim, state)
                 extra["resumed_at"] = list(extra["resumed_at"]) + [sim.t]
             observers.append(ckpt)
         progress = Progress(scene.numerics.end_time, quiet)
@@ -264,12 +387,15 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             status, diagnosis = "unstable", err.diagnosis
             write_vtu(tmp / "last_good.vtu", sim.last_good)
             diagnosis["last_good"] = {"t": sim.last_good["t"], "file": "last_good.vtu"}
+        except RunInterrupted as err:
+            if ckpt is not None and ckpt.t is not None:
+                err.checkpoint_t, err.checkpoint_folder = ckpt.t, tmp
+            raise
         finally:
             progress.close()
         write_pvd(tmp / "particles.pvd", fields.entries)
         sampler.write(tmp)
-        for name in ("checkpoint.npz", "resume.pkl", "scene_hash.json"):
-            (tmp / name).unlink(missing_ok=True)
+        remove_checkpoint_files(tmp)
         st = sim.stats
         bal = sim.mass_balance()
         meta = {
@@ -310,13 +436,19 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
 
 
 @contextlib.contextmanager
-def _work_folder(out: Path, scene: Scene, resume: bool):
-    """The persistent work folder of a checkpointed run: kept when the run is killed or fails
-    (to resume), renamed to ``out`` when it completes."""
+def _work_folder(out: Path, keep: bool):
+    """The persistent work folder of a checkpointed run, renamed to ``out`` when the run
+    completes. An existing one is replaced unless ``keep`` (a verified checkpoint to resume).
+    A run that stops on an exception or an interrupt keeps it when it holds a checkpoint (to
+    resume) and removes it otherwise (nothing in it could be used)."""
     work = work_folder(out)
-    if work.exists() and not (resume and resumable(out, scene)):
+    if work.exists() and not keep:
         shutil.rmtree(work)
     work.mkdir(parents=True, exist_ok=True)
-    write_json(work / "scene_hash.json", {"scene_hash": scene_hash(scene)})
-    yield work
+    try:
+        yield work
+    except BaseException:
+        if not (work / CHECKPOINT_MANIFEST).exists():
+            shutil.rmtree(work, ignore_errors=True)
+        raise
     replace_folder(work, out)

@@ -1,10 +1,17 @@
 """The SPH simulation: set-up from a scene, then a plain-Python loop over events (sampling and
 output times) that calls the compiled ``advance`` in between. Observers (output writers, samplers,
 progress) are plain callables ``f(sim)``.
+
+SIGINT and SIGTERM during :meth:`Simulation.run` are recorded by Python handlers and acted on
+between chunks of compiled steps (a signal raised inside a numba call would surface as
+``SystemError``): the run stops at the next step boundary with :class:`RunInterrupted`.
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from typing import Callable, Iterable
@@ -38,6 +45,58 @@ class SimulationUnstable(RuntimeError):
     def __init__(self, diagnosis: dict):
         self.diagnosis = diagnosis
         super().__init__(diagnosis["message"])
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped :meth:`Simulation.run` at a step boundary (time ``t``).
+
+    A :class:`KeyboardInterrupt`, so that code which cleans up after Ctrl-C does the same here.
+    ``checkpoint_t`` and ``checkpoint_folder`` say which checkpoint the run left to resume
+    from (``sph.output.run_sph`` fills them in; None when there is none)."""
+
+    def __init__(self, signum: int, t: float):
+        self.signum = int(signum)
+        self.t = float(t)
+        self.checkpoint_t: float | None = None
+        self.checkpoint_folder = None
+        super().__init__(f"interrupted ({self.signal_name}) at t = {self.t:.6g} s")
+
+    @property
+    def signal_name(self) -> str:
+        try:
+            return signal.Signals(self.signum).name
+        except ValueError:
+            return f"signal {self.signum}"
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's code of a process ended by the signal: 128 + its number."""
+        return 128 + self.signum
+
+
+INTERRUPT_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _recording_signals(received: list):
+    """Replace the SIGINT and SIGTERM handlers by ones that only append the signal number to
+    ``received``, and restore the previous handlers afterwards. A signal the process ignores
+    (a background job's SIGINT) stays ignored. Only the main thread may set handlers; elsewhere
+    nothing is replaced (and nothing is recorded)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {}
+    try:
+        for sig in INTERRUPT_SIGNALS:
+            if signal.getsignal(sig) is signal.SIG_IGN:
+                continue
+            previous[sig] = signal.signal(sig, lambda signum, frame: received.append(signum))
+        yield
+    finally:
+        for sig, handler in previous.items():
+            # None: a handler not set from Python, which cannot be put back; the default then
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
 @dataclass
@@ -236,6 +295,9 @@ class Simulation:
         self.info[7] = float(np.max(self.ax[fl] ** 2 + self.ay[fl] ** 2, initial=0.0))
 
     def _advance(self, t_stop: float, max_steps: int = 2**62):
+        """One call of the compiled ``advance``: at most ``max_steps`` steps towards ``t_stop``.
+        Returns (steps taken, guard code); the step count, Verlet phase and the speeds that set
+        the next dt are carried in ``info``, so successive calls take the same steps as one."""
         b = self.buf
         out = self.compiled.advance(
             self.x, self.y, self.vx, self.vy, self.rho, self.p, self.m, self.kind, self.pid,
@@ -295,7 +357,8 @@ class Simulation:
 
     # ------------------------------------------------------------------------------------------
     def save_checkpoint(self, path) -> None:
-        """The whole dynamic state, so that :meth:`load_checkpoint` continues bit for bit."""
+        """The whole dynamic state as plain arrays in one ``.npz`` (written through a rename), so
+        that :meth:`load_checkpoint` continues bit for bit."""
         import os
         from pathlib import Path
         path = Path(path)
@@ -308,15 +371,25 @@ class Simulation:
                  volumes=np.array([self.outflow_volume, self.inflow_volume, self.next_pid]), **arrays)
         os.replace(tmp, path)
 
-    def load_checkpoint(self, path) -> None:
-        with np.load(path) as d:
-            for name in self.PER_PARTICLE:
-                setattr(self, name, d[name].copy())
-            self.t = float(d["t"])
-            self.info[:] = d["info"]
-            st = d["stats"]
-            self.outflow_volume, self.inflow_volume = float(d["volumes"][0]), float(d["volumes"][1])
-            self.next_pid = int(d["volumes"][2])
+    CHECKPOINT_ARRAYS = PER_PARTICLE + ("t", "info", "stats", "volumes")
+
+    def load_checkpoint(self, source) -> None:
+        """Restore a state saved by :meth:`save_checkpoint`: ``source`` is the ``.npz`` path or
+        the mapping of its arrays (already read and verified by the caller)."""
+        if isinstance(source, dict):
+            self._load_arrays(source)
+        else:
+            with np.load(source) as d:
+                self._load_arrays(d)
+
+    def _load_arrays(self, d) -> None:
+        for name in self.PER_PARTICLE:
+            setattr(self, name, np.array(d[name], copy=True))
+        self.t = float(d["t"])
+        self.info[:] = d["info"]
+        st = d["stats"]
+        self.outflow_volume, self.inflow_volume = float(d["volumes"][0]), float(d["volumes"][1])
+        self.next_pid = int(d["volumes"][2])
         self.stats = RunStats(steps=int(st[0]), wall_seconds=float(st[1]), compile_seconds=float(st[2]),
                               t=float(st[3]), dt_min=float(st[4]), dt_max=float(st[5]),
                               max_density_deviation=float(st[6]), particle_steps=float(st[7]))
@@ -359,25 +432,63 @@ class Simulation:
         return {"criterion": name, "t": self.t, "particle": int(self.pid[k]), "position": pos,
                 "value": float(self.info[4]), "message": msg}
 
+    CHUNK_SECONDS = 0.1     # wall time of one compiled call: the reaction time to a signal
+    MAX_CHUNK_STEPS = 100_000
+    _chunk = 16             # steps of the first compiled call; then set from the measured step time
+
+    def _advance_to(self, t_stop: float, received: list) -> tuple[int, int]:
+        """Advance to ``t_stop`` in chunks of about ``CHUNK_SECONDS`` of compiled steps (the
+        chunk length follows the measured cost of a step), checking ``received`` between chunks:
+        a recorded signal raises :class:`RunInterrupted` at that step boundary. Returns (steps,
+        guard code) of the whole interval; the steps are those of one unbounded call."""
+        steps = 0
+        while True:
+            t0 = time.perf_counter()
+            done, code = self._advance(t_stop, self._chunk)
+            elapsed = time.perf_counter() - t0
+            self.stats.wall_seconds += elapsed
+            steps += done
+            if done == self._chunk:
+                per_step = elapsed / done
+                self._chunk = int(min(self.MAX_CHUNK_STEPS,
+                                      max(1, self.CHUNK_SECONDS / max(per_step, 1e-9))))
+            if code != C.OK or self.t >= t_stop:
+                return steps, code
+            if received:
+                self.stats.steps += steps
+                self.stats.particle_steps += steps * self.x.size
+                self.stats.t = self.t
+                raise RunInterrupted(received[0], self.t)
+
     def run(self, end_time: float | None = None, events: Iterable[float] = (),
             observers: Iterable[Callable] = (), progress: Callable | None = None) -> RunStats:
         """Advance to ``end_time`` (default: the scene's), stopping at each event time to call the
         observers ``f(sim)``. On a guard failure the last good state (the previous event) is kept
-        in ``self.last_good`` and :class:`SimulationUnstable` is raised."""
+        in ``self.last_good`` and :class:`SimulationUnstable` is raised. SIGINT or SIGTERM after
+        the compilation stops the run at the next step boundary (within ``CHUNK_SECONDS``, or
+        after the observers running then) with :class:`RunInterrupted`; one that arrives after
+        the last step lets the run complete. The previous signal handlers are back when this
+        returns or raises."""
         end = self.scene.numerics.end_time if end_time is None else end_time
         if not self._warm:
             self.warm_up()
         stops = sorted({float(t) for t in events if self.t < t <= end + 1e-12} | {end})
         observers = list(observers)
+        received: list[int] = []
+        with _recording_signals(received):
+            self._run_events(stops, observers, progress, received)
+        return self.stats
+
+    def _run_events(self, stops, observers, progress, received) -> None:
         if self.t == 0.0:
             for ob in observers:
                 ob(self)
         self.last_good = self.snapshot()
         for t_stop in stops:
+            if received:
+                raise RunInterrupted(received[0], self.t)
             n_now = self.x.size
-            t0 = time.perf_counter()
-            steps, code = self._advance(t_stop)
-            self.stats.wall_seconds += time.perf_counter() - t0
+            steps, code = self._advance_to(t_stop, received)
             self.stats.steps += steps
             self.stats.particle_steps += steps * n_now
             self.stats.t = self.t
@@ -395,7 +506,6 @@ class Simulation:
             if progress is not None:
                 progress(self)
             self.last_good = self.snapshot()
-        return self.stats
 
     # ------------------------------------------------------------------------------------------
     def interpolate(self, px: np.ndarray, py: np.ndarray) -> np.ndarray:

@@ -141,13 +141,17 @@ def cmd_foam_run(args) -> int:
 
 
 def cmd_doctor(args) -> int:
+    """One row per external piece (ok or NO, with what was found or what to do); exit status 1
+    when any row is NO, so that a script can rely on ``sphvof doctor``."""
     import foam_cases
     rows = foam_cases.doctor()
-    from numba import config, get_num_threads
-    rows.append(("numba", True, f"{get_num_threads()} threads, layer {config.THREADING_LAYER}"))
     width = max(len(r[0]) for r in rows)
     for name, ok, detail in rows:
         print(f"{'ok ' if ok else 'NO '} {name:<{width}}  {detail}")
+    failed = [name for name, ok, _ in rows if not ok]
+    if failed:
+        print(f"sphvof doctor: {len(failed)} check(s) failed: {', '.join(failed)}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -231,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from scenes import SceneError
-    from sph.solver import SimulationUnstable
+    from sph.solver import RunInterrupted, SimulationUnstable
     try:
         from foam_cases import FoamError
     except ImportError:  # pragma: no cover
@@ -247,6 +251,11 @@ def main(argv: list[str] | None = None) -> int:
     except FoamError as err:
         print(f"sphvof: OpenFOAM: {err}", file=sys.stderr)
         return EXIT_FOAM
+    except RunInterrupted as err:
+        kept = (f"the last checkpoint (t = {err.checkpoint_t:.6g} s) is kept in {err.checkpoint_folder}: "
+                "rerun with --resume" if err.checkpoint_folder is not None else "no output folder was written")
+        print(f"sphvof: interrupted ({err.signal_name}) at t = {err.t:.6g} s; {kept}", file=sys.stderr)
+        return err.exit_code
     except KeyboardInterrupt:
         print("sphvof: interrupted; no output folder was written", file=sys.stderr)
         return 130

@@ -1,14 +1,19 @@
 """Checkpoints: a run killed (SIGKILL) after a checkpoint and resumed with ``--resume`` ends with
 the same result as an uninterrupted run, bit for bit: the loops are deterministic (no atomic
 reductions; a stable sort) and the resumed run stops at the same events, so it takes the same
-time steps. Real processes, a real kill."""
+time steps. Real processes, a real kill.
+
+A damaged checkpoint (truncated, overwritten, a manifest edited, a file missing) is found before
+anything is compiled: one message naming the file and the way out, exit status 2."""
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import meshio
 import numpy as np
@@ -33,7 +38,7 @@ def test_killed_run_resumes_to_the_same_result(tmp_path, ARGS):
     a, b = tmp_path / "a", tmp_path / "b"
     subprocess.run([sys.executable, *ARGS, "--out", str(a)], check=True, env=_env())
     proc = subprocess.Popen([sys.executable, *ARGS, "--out", str(b)], env=_env())
-    marker = tmp_path / ".b.partial" / "resume.pkl"
+    marker = tmp_path / ".b.partial" / "checkpoint.json"
     deadline = time.time() + 300
     while not marker.exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.05)
@@ -53,3 +58,108 @@ def test_killed_run_resumes_to_the_same_result(tmp_path, ARGS):
     assert np.array_equal(ma.points, mb.points)
     for key in ma.point_data:
         assert np.array_equal(ma.point_data[key], mb.point_data[key]), key
+
+
+# ----------------------------------------------------------------------------------------------
+# damaged checkpoints
+# ----------------------------------------------------------------------------------------------
+CHECKPOINTED = ["numerics.dx=0.008", "numerics.end_time=0.3", "numerics.checkpoint_interval=0.1"]
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    """A checkpoint of DAM_BREAK's scene at t = 0.1 s, as the Checkpointer writes it (of the
+    initial state: what is verified is the files, not the physics), without compiling."""
+    from scenes import load_scene
+    from sph import output as O
+    from sph.solver import Simulation
+    scene = load_scene("dam_break", overrides=CHECKPOINTED)
+    sim = Simulation(scene)
+    out = tmp_path_factory.mktemp("checkpoint") / "run"
+    work = O.work_folder(out)
+    work.mkdir(parents=True)
+    fields = O.FieldWriter(work, O.output_times(scene))
+    sampler = O.Sampler(scene, scene.numerics.dx / 2, sim.num.support)
+    sim.t = 0.1
+    O.Checkpointer(work, O.checkpoint_times(scene), fields, sampler,
+                   {"mass_initial": sim.mass(), "resumed_at": []}, scene)(sim)
+    assert O.read_checkpoint(out, scene)["t"] == 0.1
+    return scene, out
+
+
+def _damaged(checkpoint, tmp_path, damage) -> tuple[Path, Path]:
+    scene, src = checkpoint
+    from sph.output import read_checkpoint, work_folder
+    out = tmp_path / "run"
+    shutil.copytree(work_folder(src), work_folder(out))
+    assert read_checkpoint(out, scene)["t"] == 0.1, "the copy itself must be intact"
+    return out, damage(work_folder(out))
+
+
+def _npz(work: Path) -> Path:
+    return next(work.glob("checkpoint-*.npz"))
+
+
+def _truncate(work):
+    path = _npz(work)
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    return path
+
+
+def _garbage(work):
+    path = _npz(work)
+    path.write_bytes(np.random.default_rng(0).bytes(path.stat().st_size))
+    return path
+
+
+def _edit_manifest(work):
+    path = work / "checkpoint.json"
+    man = json.loads(path.read_text())
+    man["t"] = 0.2
+    path.write_text(json.dumps(man))
+    return path
+
+
+def _garbage_manifest(work):
+    path = work / "checkpoint.json"
+    path.write_bytes(b"\x00\xffnot json")
+    return path
+
+
+def _missing_records(work):
+    path = next(work.glob("resume-*.json"))
+    path.unlink()
+    return path
+
+
+@pytest.mark.parametrize("damage", [_truncate, _garbage, _edit_manifest, _garbage_manifest, _missing_records],
+                         ids=["truncated", "garbage", "manifest_edited", "manifest_garbage", "records_missing"])
+def test_damaged_checkpoint_is_refused_before_compiling(checkpoint, tmp_path, damage):
+    out, bad = _damaged(checkpoint, tmp_path, damage)
+    args = [sys.executable, "-m", "sphvof", "run", "dam_break", "--quiet", "--out", str(out), "--resume"]
+    for kv in CHECKPOINTED:
+        args += ["--set", kv]
+    t0 = time.perf_counter()
+    res = subprocess.run(args, capture_output=True, text=True, timeout=120, env=_env())
+    wall = time.perf_counter() - t0
+    assert res.returncode == 2, res.stderr[-2000:]
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+    assert bad.name in lines[0] and "rerun without --resume" in lines[0], lines[0]
+    assert wall < 10, f"{wall:.1f} s: the checkpoint must be checked before compiling"
+    assert not out.exists()
+    assert (out.parent / f".{out.name}.partial").exists(), "a refused resume must not delete the checkpoint"
+
+
+def test_damaged_checkpoint_raises_scene_error_in_run_sph(checkpoint, tmp_path, monkeypatch):
+    """The library call refuses too, before it builds the solver."""
+    from scenes import SceneError
+    from sph import output as O
+    scene = checkpoint[0]
+    out, bad = _damaged(checkpoint, tmp_path, _truncate)
+    built = []
+    monkeypatch.setattr(O, "Simulation", lambda *a, **k: built.append(a))
+    with pytest.raises(SceneError, match="rerun without --resume") as err:
+        O.run_sph(scene, out, quiet=True, resume=True)
+    assert bad.name in str(err.value)
+    assert not built, "the solver was built before the checkpoint was checked"
