@@ -26,6 +26,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--runs", default="runs", help="where runs are cached (default runs/)")
     p.add_argument("--out", default=None, help="report folder (default runs/SCENE/compare/report)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--force", action="store_true",
+                   help="run beyond the cost limits, or replace an --out folder of files sphvof did not write")
     p.set_defaults(func=cmd_compare)
 
 
@@ -44,15 +46,19 @@ def cmd_compare(args) -> int:
     for name, v in (("--dx", args.dx), ("--cell", args.cell), ("--interval", args.interval)):
         if v is not None and not v > 0:
             raise SceneError(f"{name} {v!r}: allowed: a positive number")
-    scene = runs.compare_scene(args.scene, args.preset, args.overrides, dx=args.dx, interval=args.interval)
+    from scenes.provenance import atomic_folder, claim_output
+    scene = runs.compare_scene(args.scene, args.preset, args.overrides, dx=args.dx, interval=args.interval,
+                               force=args.force)
     cell = args.cell or runs.default_cell(scene)
     root = Path(args.runs)
-    sph, ran_a = runs.ensure_sph(scene, root, say=say)
-    foam, ran_b = runs.ensure_foam(scene, cell, root, np=args.np, say=say)
+    # the report folder is checked before the runs, not after them
+    out = claim_output(Path(args.out) if args.out else runs.scene_dir(scene, root) / "report", args.force)
+    sph, ran_a = runs.ensure_sph(scene, root, say=say, force=args.force)
+    foam, ran_b = runs.ensure_foam(scene, cell, root, np=args.np, say=say, force=args.force)
     if not (ran_a or ran_b):
         say(f"reusing SPH {sph} and VOF {foam}")
-    out = Path(args.out) if args.out else runs.scene_dir(scene, root) / "report"
-    summary = build(sph, foam, out, times=times, say=say)
+    with atomic_folder(out, args.force, kind="compare report") as tmp:
+        summary = build(sph, foam, tmp, times=times, say=say)
     for r in summary["free_surface"]:
         say(f"  free surface t = {r['t']:g} s: agreement {r['agreement_percent']:.1f} %, "
             f"RMSE {r['rmse_m'] * 1000:.1f} mm")

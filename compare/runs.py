@@ -34,10 +34,10 @@ DEFAULTS = {
 
 
 def compare_scene(name_or_path: str, preset: str | None = None, overrides=(), dx: float | None = None,
-                  interval: float | None = None):
+                  interval: float | None = None, force: bool = False):
     """The scene both solvers run: the scene with the compare dx and field-output interval."""
     from scenes import load_scene
-    base = load_scene(name_or_path, preset=preset, overrides=list(overrides))
+    base = load_scene(name_or_path, preset=preset, overrides=list(overrides), force=force)
     d = DEFAULTS.get(base.name, {})
     user_keys = {o.split("=", 1)[0].strip() for o in overrides}
     extra = []
@@ -48,7 +48,7 @@ def compare_scene(name_or_path: str, preset: str | None = None, overrides=(), dx
         extra.append(f"outputs.interval={iv}")
     if not extra:
         return base
-    return load_scene(name_or_path, preset=preset, overrides=list(overrides) + extra)
+    return load_scene(name_or_path, preset=preset, overrides=list(overrides) + extra, force=force)
 
 
 def default_cell(scene) -> float:
@@ -85,7 +85,7 @@ def foam_path(scene, cell: float, root: Path) -> Path:
     return scene_dir(scene, root) / "foam" / f"{scene_hash(canon)}_cell{cell:g}_{_code_tag('foam')}"
 
 
-def ensure_sph(scene, root: Path, say=print) -> tuple[Path, bool]:
+def ensure_sph(scene, root: Path, say=print, force: bool = False) -> tuple[Path, bool]:
     """(run folder, ran now?)."""
     from sph.output import run_sph
     from sph.solver import SimulationUnstable
@@ -95,14 +95,16 @@ def ensure_sph(scene, root: Path, say=print) -> tuple[Path, bool]:
     say(f"running SPH {scene.name} (dx = {scene.numerics.dx:g} m) -> {out}")
     t0 = time.perf_counter()
     try:
-        run_sph(scene, out, quiet=True)
+        meta = run_sph(scene, out, quiet=True, force=force)
+        for w in meta["warnings"]:
+            say(f"SPH warning: {w}")
     except SimulationUnstable as err:
         say(f"SPH stopped by a guard ({err}); comparing up to its last output")
     say(f"SPH done in {time.perf_counter() - t0:.1f} s")
     return out, True
 
 
-def ensure_foam(scene, cell: float, root: Path, np: int = 1, say=print) -> tuple[Path, bool]:
+def ensure_foam(scene, cell: float, root: Path, np: int = 1, say=print, force: bool = False) -> tuple[Path, bool]:
     import foam_cases
     out = foam_path(scene, cell, root)
     if (out / "meta.json").exists():
@@ -111,6 +113,6 @@ def ensure_foam(scene, cell: float, root: Path, np: int = 1, say=print) -> tuple
         shutil.rmtree(out)
     say(f"running interFoam {scene.name} (cell = {cell:g} m, np = {np}) -> {out}")
     t0 = time.perf_counter()
-    foam_cases.run_scene(scene, out, cell=cell, np=np, quiet=True)
+    foam_cases.run_scene(scene, out, cell=cell, np=np, quiet=True, force=force)
     say(f"interFoam done in {time.perf_counter() - t0:.1f} s")
     return out, True

@@ -14,9 +14,10 @@ from .runner import run_case
 from .selfcheck import doctor
 
 
-def run_scene(scene, out, cell: float | None = None, np: int = 1, quiet: bool = False) -> dict:
+def run_scene(scene, out, cell: float | None = None, np: int = 1, quiet: bool = False,
+              force: bool = False) -> dict:
     """Write the case of ``scene`` to ``out`` and run it (``sphvof run SCENE --solver foam``)."""
-    return run_case(write_case(scene, out, cell), np=np, quiet=quiet)
+    return run_case(write_case(scene, out, cell, force=force), np=np, quiet=quiet)
 
 
 def is_case(path) -> bool:

@@ -6,6 +6,7 @@ facts), ``mesh.msh`` (the gmsh mesh) and ``case.foam`` (for ParaView / pyvista).
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -61,21 +62,46 @@ FIELD_FILES = ("0/alpha.water", "0/U", "0/p_rgh")
 CLASSES = {"constant/g": "uniformDimensionedVectorField"}
 
 
-def write_case(scene: Scene, out: Path, cell: float | None = None) -> Path:
-    """Mesh the scene and write the interFoam case to ``out`` (atomically: a temporary folder
-    beside it, renamed when complete). Returns ``out``.
+# The largest background grid written without --force: beyond it the gmsh mesh alone takes
+# minutes and an interFoam run days on a workstation (the dam break's 5 mm grid has 37 k cells).
+MAX_CELLS = 2_000_000
 
-    Raises :class:`foam_cases.FoamError` (OpenFOAM missing, a tool failed) or
-    :class:`foam_cases.MeshError` (the geometry cannot be meshed at this cell size).
+
+def check_cells(scene: Scene, cell: float) -> float:
+    """The background grid's cell count; SceneError for a cell size that is not positive or a
+    grid beyond MAX_CELLS (``--force`` skips the latter)."""
+    from scenes import SceneError
+    if not (math.isfinite(cell) and cell > 0):
+        raise SceneError(f"--cell: {cell!r}; allowed: a positive cell size in metres")
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    return math.ceil((x1 - x0) / cell) * math.ceil((y1 - y0) / cell)
+
+
+def write_case(scene: Scene, out: Path, cell: float | None = None, force: bool = False) -> Path:
+    """Mesh the scene and write the interFoam case to ``out`` (atomically: a temporary folder
+    beside it, renamed when complete; ``out`` must be new, empty or sphvof's unless ``force``,
+    scenes.provenance.claim_output). Returns ``out``.
+
+    Raises :class:`scenes.SceneError` (a bad cell size, a grid beyond MAX_CELLS without
+    ``force``, an output folder that is not sphvof's), :class:`foam_cases.FoamError` (OpenFOAM
+    missing, a tool failed) or :class:`foam_cases.MeshError` (the geometry cannot be meshed at
+    this cell size).
     """
+    from scenes import SceneError
+    from scenes.provenance import claim_output
+    cell = float(cell) if cell is not None else default_cell(scene)
+    cells = check_cells(scene, cell)
+    if cells > MAX_CELLS and not force:
+        raise SceneError(f"--cell (or numerics.vof_cell): {cell:g} m makes a background grid of {cells:,} cells; allowed: at most "
+                         f"{MAX_CELLS:,} (the limit without --force; cell >= "
+                         f"{cell * math.sqrt(cells / MAX_CELLS):.3g} m fits)")
+    out = claim_output(out, force)
     if not v1912.installed():
         raise FoamError(v1912.INSTALL_HINT)
-    out = Path(out).resolve()
-    cell = float(cell) if cell is not None else default_cell(scene)
     st = build_staircase(scene, cell)
     grid = st.grid
     dz = min(grid.hx, grid.hy)
-    with atomic_folder(out) as tmp:
+    with atomic_folder(out, force, kind="foam case") as tmp:
         for sub in ("system", "constant", "0"):
             (tmp / sub).mkdir()
         # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution
@@ -169,7 +195,7 @@ def load_case_scene(case: Path) -> Scene:
     for wall in data.get("geometry", {}).get("walls", []):
         if wall.get("thickness") == 0.0:
             wall.pop("thickness")
-    return scene_from_dict(data, preset)
+    return scene_from_dict(data, preset, force=True)   # it was written: what --force let through reopens
 
 
 def case_info(case: Path) -> dict:

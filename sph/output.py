@@ -33,10 +33,11 @@ import numpy as np
 
 from scenes import SceneError, code_version, scene_hash, scene_to_dict
 from scenes.model import Scene
-from scenes.provenance import atomic_folder, replace_folder, write_csv, write_json
+from scenes.provenance import atomic_folder, claim_output, replace_folder, write_csv, write_json
 from scenes.quantities import front_points, front_x
 
 from .compose import threads
+from .numerics import check_budget
 from .sampling import front_position, make_solid_mask, section_quantities
 from .solver import RunInterrupted, Simulation, SimulationUnstable
 
@@ -161,6 +162,58 @@ class Progress:
     def close(self):
         if self.bar is not None:
             self.bar.close()
+
+
+class Extremes:
+    """The largest fluid speed and density deviation at the events (an observer), for the
+    run-time warnings of :func:`run_warnings`. Kept in the run's ``extra`` record, so a
+    checkpoint carries them over a resume."""
+
+    def __init__(self, extra: dict):
+        self.extra = extra
+        extra.setdefault("extremes", {"speed": 0.0, "speed_t": 0.0, "deviation": 0.0, "deviation_t": 0.0})
+
+    @property
+    def record(self) -> dict:
+        return self.extra["extremes"]
+
+    def __call__(self, sim: Simulation) -> None:
+        from .effects.base import FLUID
+        fluid = sim.kind == FLUID
+        if not fluid.any():
+            return
+        rec = self.record
+        speed = float(np.sqrt(np.max(sim.vx[fluid] ** 2 + sim.vy[fluid] ** 2)))
+        deviation = float(np.max(np.abs(sim.rho[fluid] / sim.scene.fluid.rho0 - 1.0)))
+        if speed > rec["speed"]:
+            rec["speed"], rec["speed_t"] = speed, sim.t
+        if deviation > rec["deviation"]:
+            rec["deviation"], rec["deviation_t"] = deviation, sim.t
+
+
+# a weakly compressible model holds while the density stays within a few per cent of rho0 and
+# the flow speed below a tenth of c0 (Monaghan 1994: density error ~ (v/c0)^2)
+WARN_DENSITY_DEVIATION = 0.05
+WARN_MACH = 0.1
+
+
+def run_warnings(sim: Simulation, extremes: Extremes) -> list[str]:
+    """What a finished run should tell its user: the set-up warnings of derive() and what the
+    run measured beyond the weakly compressible model's assumptions."""
+    out = list(sim.num.warnings)
+    rec = extremes.record
+    dev = max(rec["deviation"], sim.stats.max_density_deviation)
+    if dev > WARN_DENSITY_DEVIATION:
+        out.append(f"the density deviated by up to {dev:.1%} from rho0 (t = {rec['deviation_t']:.4g} s at "
+                   f"the events), beyond the {WARN_DENSITY_DEVIATION:.0%} a weakly compressible model "
+                   "assumes: pressures are unreliable there; a larger c0 (numerics.c0_factor) or a "
+                   "finer dx reduces it")
+    mach = rec["speed"] / sim.num.c0
+    if mach > WARN_MACH:
+        out.append(f"the fluid reached {rec['speed']:.3g} m/s (t = {rec['speed_t']:.4g} s), "
+                   f"{mach:.0%} of c0 = {sim.num.c0:.3g} m/s (above {WARN_MACH:.0%}: density error "
+                   f"~ (v/c0)^2 = {mach ** 2:.1%}); raise numerics.c0_factor or numerics.reference_speed")
+    return out
 
 
 def effects_record(sim: Simulation) -> list[dict]:
@@ -340,7 +393,7 @@ def resumable(out: Path, scene: Scene) -> bool:
 
 
 def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None = None,
-            resume: bool = False) -> dict:
+            resume: bool = False, force: bool = False) -> dict:
     """Run the scene and write the output folder; return meta.json's content.
 
     Without checkpoints (``numerics.checkpoint_interval = 0``) the run writes into a temporary
@@ -354,24 +407,31 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
     SIGINT or SIGTERM stop the run with :class:`sph.solver.RunInterrupted` (its
     ``checkpoint_t`` and ``checkpoint_folder`` name the checkpoint kept for ``--resume``, None
     when there is none); no ``out`` is written."""
-    out = Path(out)
     t_start = time.perf_counter()
+    # before anything is built: the output folder may be written, the run fits the limits
+    out = claim_output(out, force)
+    if sim is None and not force:
+        check_budget(scene)
     checkpoints = checkpoint_times(scene)
     state = read_checkpoint(out, scene) if resume and checkpoints else None
     sim = sim or Simulation(scene)
+    if sim.num.n_fluid + sim.num.n_buffer == 0 and not force:
+        raise SceneError(f"numerics.dx: {scene.numerics.dx:g} m places no fluid particle in geometry.water; "
+                         "allowed: a finer dx (or --force to run the walls alone)")
     times = output_times(scene)
     samples = sample_times(scene)
     status, diagnosis = "ok", None
     if checkpoints:
-        folder_cm = _work_folder(out, keep=state is not None)
+        folder_cm = _work_folder(out, keep=state is not None, force=force)
     else:
-        folder_cm = atomic_folder(out)
+        folder_cm = atomic_folder(out, force, kind="sph run")
     with folder_cm as tmp:
         fields = FieldWriter(tmp, times)
         sampler = Sampler(scene, ds=scene.numerics.dx / 2, support=sim.num.support)
         sim.warm_up()  # compile before the bar starts: its ETA is the solver's
         extra = {"mass_initial": sim.mass(), "resumed_at": []}
-        observers = [fields, sampler]
+        extremes = Extremes(extra)
+        observers = [fields, sampler, extremes]
         ckpt = None
         if checkpoints:
             ckpt = Checkpointer(tmp, checkpoints, fields, sampler, extra, scene)
@@ -406,6 +466,7 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             "scene_hash": scene_hash(scene),
             "preset": scene.preset,
             "numerics": sim.num.as_dict(),
+            "warnings": run_warnings(sim, extremes),
             "effects": effects_record(sim),
             "code_version": code_version(),
             "python": platform.python_version(),
@@ -436,7 +497,7 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
 
 
 @contextlib.contextmanager
-def _work_folder(out: Path, keep: bool):
+def _work_folder(out: Path, keep: bool, force: bool = False):
     """The persistent work folder of a checkpointed run, renamed to ``out`` when the run
     completes. An existing one is replaced unless ``keep`` (a verified checkpoint to resume).
     A run that stops on an exception or an interrupt keeps it when it holds a checkpoint (to
@@ -451,4 +512,4 @@ def _work_folder(out: Path, keep: bool):
         if not (work / CHECKPOINT_MANIFEST).exists():
             shutil.rmtree(work, ignore_errors=True)
         raise
-    replace_folder(work, out)
+    replace_folder(work, out, force)

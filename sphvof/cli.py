@@ -1,8 +1,10 @@
 """The ``sphvof`` command line: argument parsing and messages, nothing else.
 
-User mistakes (a bad scene, a bad value) print one message naming the key, the value and what is
-allowed, and exit with status 2; an unstable run prints its diagnosis and exits with 3; an
-OpenFOAM failure exits with 4. No traceback for any of them.
+Exit status: 0 done; 1 ``doctor`` found a failing check; 2 a user mistake (a bad scene or value,
+an output folder that is not sphvof's, a run beyond the cost limits without ``--force``, a
+corrupt checkpoint): one message naming the key, the value and what is allowed; 3 an unstable
+run, with its diagnosis; 4 an OpenFOAM failure; 130 / 143 interrupted by SIGINT / SIGTERM. No
+traceback for any of them. Warnings (set-up and run time) go to stderr and into meta.json.
 """
 from __future__ import annotations
 
@@ -19,11 +21,27 @@ def _scene_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a dotted key of the scene file, e.g. numerics.dx=0.002 "
                         "(effects.NAME=off removes an effect); repeatable")
+    p.add_argument("--force", action="store_true",
+                   help="run what the checks refuse but a deliberate user may want: a run beyond the "
+                        "cost limits, water the walls do not hold, no fluid, or an --out folder of "
+                        "files sphvof did not write (replaced)")
 
 
 def _load(args):
     from scenes import load_scene
-    return load_scene(args.scene, preset=args.preset, overrides=args.overrides)
+    return load_scene(args.scene, preset=args.preset, overrides=args.overrides, force=args.force)
+
+
+def _warn(lines) -> None:
+    for w in lines:
+        print(f"sphvof: warning: {w}", file=sys.stderr)
+
+
+def _out(args, scene, solver: str) -> Path:
+    """The output folder: --out or the default, checked before any work and made absolute
+    (scenes.provenance.claim_output)."""
+    from scenes.provenance import claim_output
+    return claim_output(Path(args.out) if args.out else _default_out(scene, solver), args.force)
 
 
 def _default_out(scene, solver: str) -> Path:
@@ -38,9 +56,10 @@ def _say(args, text: str) -> None:
 
 # ----------------------------------------------------------------------------------------------
 def cmd_check(args) -> int:
-    from sph.numerics import derive
+    from sph.numerics import LIMITS, derive, estimate
     scene = _load(args)
-    num = derive(scene)
+    num = derive(scene, force=args.force)
+    est = estimate(scene)
     print(f"scene {scene.name!r} (preset {scene.preset or '-'}): valid")
     print(f"  effects        : {', '.join(scene.effects.enabled())}")
     print(f"  kernel         : {num.kernel}, dx = {num.dx:g} m, h = {num.h:.4g} m, support = {num.support:.4g} m")
@@ -56,6 +75,9 @@ def cmd_check(args) -> int:
         print(f"  dt             : {num.dt:.4g} s (fixed)")
     print(f"  estimated      : {num.estimated_steps} steps to t = {scene.numerics.end_time:g} s "
           f"(dt ~ {num.dt:.3g} s), {num.estimated_memory_mb:.1f} MB")
+    print(f"  cost limits    : {est['particles']:.3g} of {LIMITS['particles']:,} particles, "
+          f"{est['steps']:.3g} of {LIMITS['steps']:,} steps, {est['memory_mb']:.4g} of "
+          f"{LIMITS['memory_mb']:.0f} MB (beyond them: --force)")
     for w in num.warnings:
         print(f"  warning        : {w}")
     return 0
@@ -83,10 +105,10 @@ def _sluice_report(scene, run: Path, args) -> None:
 
 def cmd_run(args) -> int:
     scene = _load(args)
-    out = Path(args.out) if args.out else _default_out(scene, args.solver)
+    out = _out(args, scene, args.solver)
     if args.solver == "foam":
         import foam_cases
-        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
+        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet, force=args.force)
         _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
                    f"{meta.get('wall_time_s', 0):.1f} s wall -> {out}")
         _sluice_report(scene, out, args)
@@ -102,7 +124,8 @@ def cmd_run(args) -> int:
             _say(args, f"resuming from the checkpoint in {work_folder(out)}")
         else:
             _say(args, f"--resume: no checkpoint of this scene in {work_folder(out)}; starting at t = 0")
-    meta = run_sph(scene, out, quiet=args.quiet, resume=args.resume)
+    meta = run_sph(scene, out, quiet=args.quiet, resume=args.resume, force=args.force)
+    _warn(meta["warnings"])
     _say(args, f"SPH {scene.name} ({scene.preset or '-'}): {meta['particles']['total']} particles, "
                f"{meta['steps']} steps, {meta['solver_seconds']:.1f} s solver + {meta['compile_seconds']:.1f} s "
                f"compile, {meta['particle_steps_per_second'] / 1e6:.2f} M particle-steps/s -> {out}")
@@ -120,8 +143,8 @@ def cmd_run(args) -> int:
 def cmd_foam_write(args) -> int:
     import foam_cases
     scene = _load(args)
-    out = Path(args.out) if args.out else _default_out(scene, "foam")
-    case = foam_cases.write_case(scene, out, cell=args.cell)
+    out = _out(args, scene, "foam")
+    case = foam_cases.write_case(scene, out, cell=args.cell, force=args.force)
     print(f"wrote OpenFOAM case {case}")
     return 0
 
@@ -133,8 +156,8 @@ def cmd_foam_run(args) -> int:
         out = Path(args.scene)
     else:
         scene = _load(args)
-        out = Path(args.out) if args.out else _default_out(scene, "foam")
-        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet)
+        out = _out(args, scene, "foam")
+        meta = foam_cases.run_scene(scene, out, cell=args.cell, np=args.np, quiet=args.quiet, force=args.force)
     _say(args, f"interFoam: {meta.get('cells')} cells, {meta.get('steps')} steps, "
                f"{meta.get('wall_time_s', 0):.1f} s wall -> {out}")
     return 0
@@ -240,6 +263,13 @@ def main(argv: list[str] | None = None) -> int:
         from foam_cases import FoamError
     except ImportError:  # pragma: no cover
         FoamError = RuntimeError
+    import signal
+    import threading
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        # outside the compiled loop (set-up, compilation, writing) SIGTERM unwinds like SIGINT,
+        # so the temporary folders are removed; Simulation.run takes both over while it runs
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return args.func(args)
     except SceneError as err:
@@ -256,9 +286,21 @@ def main(argv: list[str] | None = None) -> int:
                 "rerun with --resume" if err.checkpoint_folder is not None else "no output folder was written")
         print(f"sphvof: interrupted ({err.signal_name}) at t = {err.t:.6g} s; {kept}", file=sys.stderr)
         return err.exit_code
-    except KeyboardInterrupt:
-        print("sphvof: interrupted; no output folder was written", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as err:
+        name, code = ("SIGTERM", 143) if isinstance(err, Terminated) else ("SIGINT", 130)
+        print(f"sphvof: interrupted ({name}); no output folder was written", file=sys.stderr)
+        return code
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM outside the compiled loop, raised where Python runs."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
 
 
 if __name__ == "__main__":

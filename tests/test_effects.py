@@ -11,6 +11,8 @@ from sph.solver import Simulation
 
 
 def block_scene(effects: dict, n=8, dx=0.01, walls=False, **numerics) -> dict:
+    """A free n x n block in a large domain, no walls: nothing holds the water, so the loader
+    takes it with ``force = True`` only (these tests look at the effects, not at a tank)."""
     d = {
         "name": "block",
         "geometry": {"domain": {"lower": [-1.0, -1.0], "upper": [1.0, 1.0]}, "walls": [],
@@ -29,7 +31,7 @@ BASE = {"tait_eos": {}, "continuity_density": {}}
 def disturbed():
     """A block with random velocities and densities; all pair effects on, no gravity, no walls."""
     def make(effects):
-        sim = Simulation(scene_from_dict(block_scene(effects)))
+        sim = Simulation(scene_from_dict(block_scene(effects), force=True))
         rng = np.random.default_rng(1)
         sim.vx[:] = rng.normal(0, 0.5, sim.x.size)
         sim.vy[:] = rng.normal(0, 0.5, sim.x.size)
@@ -94,7 +96,7 @@ def test_continuity_is_zero_for_uniform_flow(disturbed):
 def test_free_fall_is_exact():
     d = block_scene({"tait_eos": {}, "continuity_density": {}, "gravity": {}}, n=1, dt_mode="fixed", dt=1e-3)
     d["numerics"]["end_time"] = 0.4
-    sim = Simulation(scene_from_dict(d))
+    sim = Simulation(scene_from_dict(d, force=True))
     y0 = sim.y.copy()
     sim.run()
     assert sim.t == pytest.approx(0.4)
@@ -134,7 +136,7 @@ def test_fourtakas_keeps_a_hydrostatic_column_still():
     Tait profile, of relative size rho0 g H / B = 5e-4 here: we require 100 times less."""
     def drho(name):
         d = block_scene({"tait_eos": {}, "continuity_density": {}, name: {"delta": 0.1}}, n=12, c0=100.0)
-        sim = Simulation(scene_from_dict(d))
+        sim = Simulation(scene_from_dict(d, force=True))
         depth = sim.y.max() - sim.y
         sim.rho[:] = 1000 * (1 + 1000 * 9.81 * depth / sim.num.B) ** (1 / 7)
         sim.evaluate()
@@ -152,7 +154,7 @@ def test_fourtakas_hydrostatic_step_follows_tait_at_depth(c0):
     out = {}
     for name in ("fourtakas_diffusion", "molteni_colagrossi_diffusion"):
         d = block_scene({"tait_eos": {}, "continuity_density": {}, name: {"delta": 0.1}}, n=12, c0=c0)
-        sim = Simulation(scene_from_dict(d))
+        sim = Simulation(scene_from_dict(d, force=True))
         depth = sim.y.max() - sim.y
         sim.rho[:] = 1000 * (1 + 1000 * 9.81 * depth / sim.num.B) ** (1 / 7)
         sim.evaluate()

@@ -43,11 +43,12 @@ def test_run_writes_pvd_vtu_series_and_meta(quick_run):
 
 
 def test_unstable_run_stops_with_a_diagnosis_and_no_nan(cli, tmp_path):
-    """dt far above the stable limit: the run stops naming the criterion, time and particle; the
-    folder holds the last good state and no NaN."""
+    """dt far above the stable limit (refused without --force, see test_unstable_dt_is_refused):
+    the run stops naming the criterion, time and particle; the folder holds the last good state
+    and no NaN."""
     out = tmp_path / "bad"
     r = cli("run", "dam_break", *QUICK, "--set", "numerics.dt_mode=fixed", "--set", "numerics.dt=0.002",
-            "--out", str(out), "--quiet")
+            "--out", str(out), "--quiet", "--force")   # --force: past the acoustic limit on purpose
     assert r.returncode == 3, (r.stdout, r.stderr)
     assert "Traceback" not in r.stderr and "unstable" in r.stderr and " at t = " in r.stderr
     meta = json.loads((out / "meta.json").read_text())
