@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install everything sphvof needs on a fresh Debian machine, idempotently:
-#   - Debian packages: python3-venv, OpenFOAM (Debian's `openfoam`, ESI v1912), Chromium (report test)
-#   - a virtual environment .venv with sphvof and its Python dependencies (editable install)
+#   - Debian packages: python3-venv, OpenFOAM (Debian's `openfoam`, ESI v1912), Chromium (the report and docs browser tests)
+#   - a virtual environment .venv with sphvof, its Python dependencies and the test and docs tools
+#     (editable install: pip install -e '.[test,docs]')
 # Usage: bash scripts/install.sh            (from the repository root)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,9 +24,9 @@ if [ ! -x .venv/bin/python ]; then
 fi
 stamp=.venv/.sphvof-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-  echo "[install] pip install -e .[test]"
+  echo "[install] pip install -e .[test,docs]"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e '.[test]'
+  .venv/bin/python -m pip install -q -e '.[test,docs]'
   touch "$stamp"
 fi
 echo "[install] ready: $(.venv/bin/python --version), $(command -v interFoam || echo 'no interFoam')"

@@ -243,6 +243,9 @@ def build_parser() -> argparse.ArgumentParser:
     # `sphvof study` lives with the studies (sphvof/study/commands.py: add_parser(sub))
     from sphvof.study import commands as study_commands
     study_commands.add_parser(sub)
+    # `sphvof docs` lives with the documentation site (sphvof/docs/commands.py: add_parser(sub))
+    from sphvof.docs import commands as docs_commands
+    docs_commands.add_parser(sub)
 
     p = sub.add_parser("doctor", help="state of OpenFOAM, gmsh, MPI and numba",
                        description="Print the state of every external piece.")
