@@ -288,10 +288,19 @@ def test_regenerate_refuses_a_folder_that_is_not_the_gallerys(tmp_path):
 
 
 def test_quick_regeneration_of_the_hydrostatic_tank(tmp_path):
-    """The pattern of a regenerated case: a coarse SPH run (cached), its figures and numbers."""
+    """The pattern of a regenerated case: a coarse SPH run (cached), its figures and numbers.
+    One thread: 1 200 particles gain nothing from two, and on a busy machine two threads of
+    prange wait for each other (27 s against 2 min measured)."""
+    import numba
     said: list[str] = []
     case = gallery.BY_NAME["hydrostatic_tank"]
-    data = gallery.regenerate(case, tmp_path / "gallery", quick=True, runs=tmp_path / "runs", say=said.append)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        data = gallery.regenerate(case, tmp_path / "gallery", quick=True, runs=tmp_path / "runs",
+                                  say=said.append)
+    finally:
+        numba.set_num_threads(threads)
     assert data["quick"] and data["command"] == "sphvof docs --gallery hydrostatic_tank --quick"
     assert said and "running SPH hydrostatic_tank" in said[0]
     assert gallery.read_numbers(tmp_path / "gallery" / "hydrostatic_tank") == data
