@@ -463,7 +463,16 @@ def make_advance(force_loop, summation_loop, eos_loop, sink_loop, with_summation
                 code = DT_COLLAPSE
                 val = dt
                 break
-            if t + dt > t_stop:
+            # land on t_stop in equal steps no longer than dt: the interval left in whole steps.
+            # Cutting only the last step short would give Verlet's v^{n+1} = v^{n-1} + 2 dt a^n
+            # a tiny dt, undoing a step's velocity change at every event (so the output and
+            # sampling intervals would change the flow); this way dt changes smoothly, by
+            # at most a step in the steps left
+            n_left = np.ceil((t_stop - t) / dt - 1e-6)
+            last = n_left <= 1.0
+            if not last:
+                dt = (t_stop - t) / n_left
+            else:
                 dt = t_stop - t
             if symplectic:
                 # 2. predictor, 3. forces at the half step, 4. corrector, 5. forces at the new state
@@ -488,7 +497,7 @@ def make_advance(force_loop, summation_loop, eos_loop, sink_loop, with_summation
                 cell_start, order, grid_f, ncx, ncy, prm)
             # 4. guards
             guard(x, y, vx, vy, rho, ax, ay, kind, prm, dom, solid, solid_f, res)
-            t += dt
+            t = t_stop if last else t + dt
             steps += 1
             total += 1
             v2max = 0.0

@@ -169,18 +169,11 @@ def guard_box(scene: Scene) -> np.ndarray:
     pad = max(layers * n.dx, 2 * n.h_over_dx * n.dx)
     box = [x0 - pad, y0 - pad, x1 + pad, y1 + pad]
     wx, wy = x1 - x0, y1 - y0
+    moved = {"left": (0, x0 - wx), "bottom": (1, y0 - wy), "right": (2, x1 + wx), "top": (3, y1 + wy)}
     for op in scene.geometry.openings:
-        if op.kind is not OpeningKind.atmosphere:
-            continue
-        (ax, ay), (bx, by) = op.start, op.end
-        if abs(ay - y1) < 1e-9 and abs(by - y1) < 1e-9:
-            box[3] = y1 + wy
-        elif abs(ay - y0) < 1e-9 and abs(by - y0) < 1e-9:
-            box[1] = y0 - wy
-        elif abs(ax - x1) < 1e-9 and abs(bx - x1) < 1e-9:
-            box[2] = x1 + wx
-        elif abs(ax - x0) < 1e-9 and abs(bx - x0) < 1e-9:
-            box[0] = x0 - wx
+        if op.kind is OpeningKind.atmosphere:
+            k, value = moved[geo.box_side(scene.geometry.domain, op.start, op.end)]   # validated
+            box[k] = value
     return np.array(box)
 
 
@@ -217,7 +210,9 @@ class Simulation:
         self._warm = False
         self.outflow_volume = 0.0   # m^2 (per unit width): fluid removed by outlets, m / rho0
         self.inflow_volume = 0.0    # m^2: fluid added by inflow effects
-        self.event_hooks = [e.on_event for e in self.effects if e.on_event is not None]
+        # effects acting between steps, each on its own clock: (hook, interval [s])
+        self.event_hooks = [(e.on_event, float(e.event_interval(scene, self.num)))
+                            for e in self.effects if e.on_event is not None]
 
     # ------------------------------------------------------------------------------------------
     def parameters(self) -> np.ndarray:
@@ -472,19 +467,37 @@ class Simulation:
         end = self.scene.numerics.end_time if end_time is None else end_time
         if not self._warm:
             self.warm_up()
-        stops = sorted({float(t) for t in events if self.t < t <= end + 1e-12} | {end})
+        stops = self.schedule(events, end)
         observers = list(observers)
         received: list[int] = []
         with _recording_signals(received):
             self._run_events(stops, observers, progress, received)
         return self.stats
 
+    def schedule(self, events: Iterable[float], end: float) -> list[tuple[float, list, bool]]:
+        """The stops of a run from now to ``end``: (t, the effects' hooks due then, whether the
+        observers run then). The observers' stops are ``events`` and ``end``; each hook's are
+        the multiples of its own interval (from t = 0, so a resumed run keeps them), merged into
+        an observers' stop less than 1e-9 s away. The hooks therefore act at the same times
+        whatever the output and sampling intervals are."""
+        eps = 1e-9
+        observe = sorted({float(t) for t in events if self.t < t <= end + 1e-12} | {end})
+        stops = {t: [[], True] for t in observe}
+        keys = np.array(observe)
+        for hook, interval in self.event_hooks:
+            n = np.arange(math.floor(self.t / interval + eps) + 1, math.floor(end / interval + eps) + 1)
+            for t in n * interval:
+                k = int(np.searchsorted(keys, t))
+                near = [keys[i] for i in (k - 1, k) if 0 <= i < len(keys) and abs(keys[i] - t) < eps]
+                stops.setdefault(float(near[0]) if near else float(t), [[], False])[0].append(hook)
+        return [(t, hooks, obs) for t, (hooks, obs) in sorted(stops.items())]
+
     def _run_events(self, stops, observers, progress, received) -> None:
         if self.t == 0.0:
             for ob in observers:
                 ob(self)
         self.last_good = self.snapshot()
-        for t_stop in stops:
+        for t_stop, hooks, observe in stops:
             if received:
                 raise RunInterrupted(received[0], self.t)
             n_now = self.x.size
@@ -499,8 +512,10 @@ class Simulation:
             if code != C.OK:
                 raise SimulationUnstable(self.diagnose(code))
             self.drop_removed()
-            for hook in self.event_hooks:
+            for hook in hooks:
                 hook(self)
+            if not observe:
+                continue
             for ob in observers:
                 ob(self)
             if progress is not None:

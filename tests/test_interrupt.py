@@ -114,7 +114,7 @@ def test_interrupted_run_leaves_no_output_folder(tmp_path):
     scene = _scene()
     sim = Simulation(scene)
     hook, sent = _signal_at(0.02)
-    sim.event_hooks.append(hook)
+    sim.event_hooks.append((hook, 0.005))   # (hook, its clock [s])
     out = tmp_path / "run"
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(RunInterrupted) as err:
@@ -130,7 +130,7 @@ def test_an_ignored_signal_stays_ignored(tmp_path):
     scene = _scene()
     sim = Simulation(scene)
     hook, sent = _signal_at(0.02)
-    sim.event_hooks.append(hook)
+    sim.event_hooks.append((hook, 0.005))   # (hook, its clock [s])
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     meta = run_sph(scene, tmp_path / "run", quiet=True, sim=sim)
     assert sent and meta["status"] == "ok" and (tmp_path / "run" / "meta.json").exists()
@@ -141,7 +141,7 @@ def test_interrupted_checkpointed_run_keeps_its_checkpoint(tmp_path):
     scene = _scene("numerics.checkpoint_interval=0.01")
     sim = Simulation(scene)
     hook, sent = _signal_at(0.025, signal.SIGTERM)
-    sim.event_hooks.append(hook)
+    sim.event_hooks.append((hook, 0.005))   # (hook, its clock [s])
     out = tmp_path / "run"
     with pytest.raises(RunInterrupted) as err:
         run_sph(scene, out, quiet=True, sim=sim)
@@ -156,7 +156,7 @@ def test_interrupted_before_the_first_checkpoint_leaves_nothing(tmp_path):
     scene = _scene("numerics.checkpoint_interval=0.03")
     sim = Simulation(scene)
     hook, _ = _signal_at(0.01)
-    sim.event_hooks.append(hook)
+    sim.event_hooks.append((hook, 0.005))   # (hook, its clock [s])
     with pytest.raises(RunInterrupted) as err:
         run_sph(scene, tmp_path / "run", quiet=True, sim=sim)
     assert err.value.checkpoint_folder is None

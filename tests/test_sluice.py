@@ -138,6 +138,25 @@ def constant_head_run(tmp_path_factory):
     return sc, out, meta
 
 
+def test_constant_head_inflow_does_not_depend_on_the_sampling_interval(constant_head_run, tmp_path):
+    """The buffer's release and refill run on the effect's own clock, not at the run's events:
+    the same 6 s without a single event between t = 0 and the end (sampling, fields: at 6 s
+    only) lets in the same volume, within 0.5 %, as the run sampled every 0.05 s. Released and
+    refilled at events only, it let in 13 % of it (8 s at dx = 0.5 m: 19.5 against 155.5 m^2 for
+    a 1 s interval). What remains is the time steps' clipping at the output times."""
+    from sph.output import run_sph
+    sc, _, meta = constant_head_run
+    sparse = load_scene("sluice_gate", preset="constant_head",
+                        overrides=["numerics.dx=0.5", "numerics.end_time=6.0", "numerics.checkpoint_interval=0",
+                                   "outputs.sample_interval=6.0", "outputs.times=[]", "outputs.interval=0"])
+    other = run_sph(sparse, tmp_path / "sparse", quiet=True)
+    a, b = meta["volume_balance"], other["volume_balance"]
+    assert a["inflow"] > 50.0, a          # the inlet works (measured 76 m^2)
+    assert b["inflow"] == pytest.approx(a["inflow"], rel=0.005), (a, b)
+    assert b["outflow"] == pytest.approx(a["outflow"], rel=0.005, abs=1e-9), (a, b)
+    assert other["mass_final"] == pytest.approx(meta["mass_final"], rel=0.005)
+
+
 def test_constant_head_inflow_feeds_the_sluice(constant_head_run):
     """The constant-head preset in SPH at the paper's dx = 0.5 m, 6 s. The gate's drawdown wave
     reaches the inlet after L / sqrt(g d) = 41 m / 11.3 m/s = 3.6 s. From then on the buffer feeds

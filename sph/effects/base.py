@@ -26,8 +26,11 @@ Two more hooks serve open boundaries:
 - ``fluid_sink``: an ``@njit`` predicate ``s(i, x, y, prm, off) -> bool`` evaluated after each
   position update; a fluid particle for which it holds becomes ``GONE`` (it leaves every loop and
   is dropped from the arrays at the next event, its mass counted as outflow);
-- ``on_event``: a plain Python callable ``e(sim)`` run at every event (sampling and output
-  times), e.g. to add particles; it is not part of the compiled loop.
+- ``on_event``: a plain Python callable ``e(sim)`` run between steps, e.g. to add particles; it
+  is not part of the compiled loop. It runs on the effect's own clock, every
+  ``event_interval(scene, num)`` seconds of simulated time (multiples of it from t = 0), an
+  interval derived from the effect's physics, so that its result does not depend on when the
+  run writes output or samples (``Simulation.run`` stops there as well).
 """
 from __future__ import annotations
 
@@ -60,6 +63,7 @@ class Effect:
     fluid_particle: Optional[Callable] = None
     fluid_sink: Optional[Callable] = None
     on_event: Optional[Callable] = None
+    event_interval: Optional[Callable[[Any, Any], float]] = None   # [s]; required with on_event
     param_values: Callable[[Any, Any], tuple[float, ...]] = lambda scene, num: ()
 
     def compiled_functions(self) -> tuple[Callable, ...]:

@@ -12,7 +12,7 @@ the flow and the pressure prescribed. These are the conditions of VOF's total-pr
   below the static level eta_b, rho = rho0 (1 + rho0 g (eta_b - y) / B)^(1/gamma), so the fluid
   beside them meets the pressure of a reservoir at that level. They take part in the fluid's
   pressure and continuity sums; they are excluded from diffusion and viscosity, like walls.
-- At every event (sampling time):
+- On the effect's own clock (below):
   - the buffer velocity is the depth-mean velocity of the fluid strip just downstream, never
     outwards (zero gradient);
   - the static level is the total head minus the velocity head, eta_b = level - u_b^2 / (2 g),
@@ -26,11 +26,13 @@ the flow and the pressure prescribed. These are the conditions of VOF's total-pr
 - The dynamic-boundary wall particles within a kernel support of the buffer get the hydrostatic
   density of eta_b at every event. A wall particle's continuity density cannot follow a particle
   born inside its support. Each newcomer carried away lowers it by m W, and the floor at rho0
-  clips that loss but not the next gain. Session 3 measured the resulting ratchet: the bed under
-  a buffer reached 1.35 rho0 by 5 s and threw the water off it.
+  clips that loss but not the next gain: without this reset the bed under a buffer reaches
+  1.35 rho0 by 5 s (measured) and throws the water off it.
 
-Between events the buffer advances by u_b dt_sample (0.1 m at 2 m/s and 0.05 s, below dx = 0.25
-m), so refilling at events keeps it full.
+These steps run on the effect's own clock (``event_interval``): every half spacing of travel at
+the fastest speed the head allows, dt_event = dx / (2 sqrt(2 g (level - bed))) (7.8 ms at the
+sluice's dx = 0.25 m and 13 m head). Between two of them a buffer row moves at most dx/2, so the
+refill keeps it full whatever the run's output and sampling intervals are.
 """
 from __future__ import annotations
 
@@ -45,9 +47,10 @@ def _inlet(scene, params):
 
 def buffer_geometry(scene, params) -> tuple[float, float, float]:
     """(x_in, sign, bed): the inlet's x, the inflow direction (+1: into +x), the opening's bottom."""
+    from scenes.geometry import box_side
     op = _inlet(scene, params)
     x_in = op.start[0]
-    sign = 1.0 if abs(x_in - scene.geometry.domain.lower[0]) < 1e-9 else -1.0
+    sign = 1.0 if box_side(scene.geometry.domain, op.start, op.end) == "left" else -1.0
     return x_in, sign, min(op.start[1], op.end[1])
 
 
@@ -130,4 +133,13 @@ def constant_head_inflow(params) -> Effect:
         reference="after Federico et al. (2012) doi:10.1016/j.euromechflu.2012.02.002; "
                   "Tafuni et al. (2018) doi:10.1016/j.cma.2018.08.004",
         on_event=event,
+        event_interval=lambda scene, num: event_interval(scene, params, num.dx),
     )
+
+
+def event_interval(scene, params, dx: float) -> float:
+    """The buffer's clock [s]: the time a row takes to move dx/2 at the largest speed the head
+    allows, sqrt(2 g (level - bed)) (all of the head as velocity head)."""
+    _, _, bed = buffer_geometry(scene, params)
+    g = float(np.hypot(*scene.fluid.g))
+    return 0.5 * dx / np.sqrt(2.0 * g * max(params.level - bed, 1e-12))
