@@ -62,6 +62,20 @@ def path_extent(wall: Wall) -> tuple[float, float, float, float]:
     return min(xs), min(ys), max(xs), max(ys)
 
 
+# the outward unit normal of each side of the domain box
+BOX_NORMALS = {"left": (-1.0, 0.0), "right": (1.0, 0.0), "bottom": (0.0, -1.0), "top": (0.0, 1.0)}
+
+
+def box_side(domain, start, end, tol: float = 1e-9) -> str | None:
+    """The side of the domain box ('left', 'right', 'bottom', 'top') on which the segment
+    ``start``-``end`` lies, or None: where an opening is, for every solver and check."""
+    (x0, y0), (x1, y1) = domain.lower, domain.upper
+    for name, axis, value in (("left", 0, x0), ("right", 0, x1), ("bottom", 1, y0), ("top", 1, y1)):
+        if abs(start[axis] - value) < tol and abs(end[axis] - value) < tol:
+            return name
+    return None
+
+
 def path_polyline(wall: Wall, spacing: float) -> np.ndarray:
     """Vertices of the wall path with arcs sampled at most ``spacing`` apart, shape (M, 2)."""
     pts = [np.asarray(wall.start, float)]
@@ -251,7 +265,13 @@ def lattice_in_polygon(poly, dx: float) -> np.ndarray:
     ys = ymin + (np.arange(max(ny, 1)) + 0.5) * dx
     X, Y = np.meshgrid(xs, ys, indexing="xy")
     pts = np.column_stack([X.ravel(), Y.ravel()])
-    return pts[points_in_polygon(pts, p)]
+    # shapely's prepared point-in-polygon, O(log edges) a point: the gate-cut reservoir has
+    # ~1000 edges (points_in_polygon took 2.3 s at the sluice's dx = 3 cm); the same points as
+    # points_in_polygon on every built-in scene (checked at 6-10 dx each)
+    import shapely
+    shape = shapely.Polygon(p)
+    shapely.prepare(shape)
+    return pts[shapely.contains_xy(shape, pts[:, 0], pts[:, 1])]
 
 
 # ----------------------------------------------------------------------------------------------

@@ -163,6 +163,12 @@ def _validate_geometry(scene: Scene) -> None:
             if not (x0 - 1e-9 <= end[0] <= x1 + 1e-9 and y0 - 1e-9 <= end[1] <= y1 + 1e-9):
                 _err(f"geometry.openings[{k}]: point {end} of {op.name!r} is outside the domain; "
                      "allowed: on the domain box")
+        if math.hypot(op.end[0] - op.start[0], op.end[1] - op.start[1]) <= 0.0:
+            _err(f"geometry.openings[{k}]: {op.name!r} from {op.start} to {op.end} has no length; "
+                 "allowed: a segment of the domain box")
+        if geo.box_side(g.domain, op.start, op.end) is None:
+            _err(f"geometry.openings[{k}]: {op.name!r} from {op.start} to {op.end} is not on a side of the "
+                 f"domain box {g.domain.lower}-{g.domain.upper}; allowed: a segment of one of its four sides")
     gap, where = narrowest_opening(scene)
     if gap is not None and gap < MIN_PARTICLES_ACROSS_OPENING * dx:
         _err(f"numerics.dx: {dx:g} m puts {gap / dx:.1f} particles across the narrowest opening "
@@ -281,9 +287,7 @@ def _validate_effects(scene: Scene) -> None:
             allowed = ", ".join(inlets) or "none (add a [[geometry.openings]] with kind = 'inlet')"
             _err(f"effects.constant_head_inflow.opening: {ch.opening!r} is not an inlet opening; "
                  f"allowed: {allowed}")
-        (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
-        vertical = abs(op.start[0] - op.end[0]) < 1e-9 and (abs(op.start[0] - x0) < 1e-9 or abs(op.start[0] - x1) < 1e-9)
-        if not vertical:
+        if geo.box_side(scene.geometry.domain, op.start, op.end) not in ("left", "right"):
             _err(f"geometry.openings {ch.opening!r}: {op.start}-{op.end}; allowed for constant_head_inflow: "
                  "a vertical segment on the domain's left or right side")
         lo, hi = sorted((op.start[1], op.end[1]))

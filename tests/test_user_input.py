@@ -126,7 +126,10 @@ CASES = {
     "g = 1e300": (["--set", "fluid.g=[0.0,-1e300]"], ["fluid.g", "1000"]),
     "dt = 0.5 s": (["--set", "numerics.dt_mode=fixed", "--set", "numerics.dt=0.5"],
                    ["numerics.dt", "stability limit"]),
-    "a huge domain": (["--set", "geometry.domain.upper=[1e3,1e3]"], ["numerics.dx", "MB"]),
+    "a huge domain": (["--set", "geometry.domain.upper=[1e3,1e3]", "--set", "geometry.openings=[]"],
+                      ["numerics.dx", "MB"]),
+    "an opening off the box": (["--set", "geometry.domain.upper=[1e3,1e3]"],
+                               ["geometry.openings[0]", "not on a side"]),
     "preset unknown": (["--preset", "nope"], ["--preset", "'nope'", "modern"]),
 }
 

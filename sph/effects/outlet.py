@@ -42,20 +42,13 @@ def outlet_crossed(i, x, y, prm, off):
 
 def outlet_segments(scene) -> list[tuple[float, ...]]:
     """(ax, ay, nx, ny, tx, ty, length) of each outlet opening, n the domain box's outward normal."""
-    (x0, _), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    from scenes.geometry import BOX_NORMALS, box_side
     out = []
     for op in scene.geometry.openings:
         if op.kind is not OpeningKind.outlet:
             continue
         (ax, ay), (bx, by) = op.start, op.end
-        if abs(ax - x1) < 1e-9 and abs(bx - x1) < 1e-9:
-            n = (1.0, 0.0)
-        elif abs(ax - x0) < 1e-9 and abs(bx - x0) < 1e-9:
-            n = (-1.0, 0.0)
-        elif abs(ay - y1) < 1e-9 and abs(by - y1) < 1e-9:
-            n = (0.0, 1.0)
-        else:
-            n = (0.0, -1.0)
+        n = BOX_NORMALS[box_side(scene.geometry.domain, op.start, op.end)]   # validated: on a side
         length = math.hypot(bx - ax, by - ay)
         out.append((ax, ay, *n, (bx - ax) / length, (by - ay) / length, length))
     return out
