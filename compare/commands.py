@@ -2,6 +2,7 @@
 report. Registered by ``sphvof.cli`` through :func:`add_parser`."""
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -64,7 +65,10 @@ def cmd_compare(args) -> int:
             f"RMSE {r['rmse_m'] * 1000:.1f} mm")
     for r in summary["discrepancies"]:
         if r["quantity"] == "front":
+            # a lag needs two series on one uniform time grid; an experiment's records are not
+            lag = (f"{r['lag_s'] * 1000:.0f} ms" if math.isfinite(r["lag_s"])
+                   else "n/a (the experiment's times are not a uniform grid)")
             say(f"  front {r['test']} vs {r['reference']}: RMSE {r['rmse'] * 1000:.1f} mm, "
-                f"rel. L2 {r['rel_l2']:.3f}, lag {r['lag_s'] * 1000 if r['lag_s'] == r['lag_s'] else float('nan'):.0f} ms")
+                f"rel. L2 {r['rel_l2']:.3f}, lag {lag}")
     say(f"report: {out / 'report.html'} ({time.perf_counter() - t0:.0f} s)")
     return 0
