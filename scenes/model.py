@@ -70,7 +70,7 @@ class DtMode(str, enum.Enum):
 @dataclass(frozen=True, kw_only=True)
 class LineTo:
     """A straight segment from the previous point to ``to`` [m]."""
-    to: Point
+    to: Point = spec("m", doc="the segment's end point (x, y)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -80,18 +80,19 @@ class ArcTo:
     Both end points must lie on the same circle (within 1e-6 of the radius). ``clockwise``
     chooses the direction of travel.
     """
-    to: Point
-    center: Point
-    clockwise: bool = False
+    to: Point = spec("m", doc="the arc's end point (x, y)")
+    center: Point = spec("m", doc="the circle's centre (x, y)")
+    clockwise: bool = spec("-", default=False, doc="the direction of travel about the centre")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Wall:
     """A rigid wall: a path from ``start`` through ``segments``."""
-    name: str
-    start: Point
-    segments: tuple[LineTo | ArcTo, ...]
-    side: Side = Side.right
+    name: str = spec("-", doc="the wall's name (an OpenFOAM patch name)")
+    start: Point = spec("m", doc="the path's first point (x, y)")
+    segments: tuple[LineTo | ArcTo, ...] = spec("-", doc="straight segments { to } and arcs { to, center }")
+    side: Side = spec("-", default=Side.right, doc="where the solid lies: right or left of the direction "
+                                                   "of travel, or both (a thin plate)")
     thickness: float = spec("m", 0.0, None, default=0.0,
                             doc="solid thickness for the VOF mesher (0: as thick as needed)")
 
@@ -103,10 +104,10 @@ class WaterRegion:
     ``cut_by`` names radial gates whose skin plate bounds the region: the polygon's part on the
     trunnion side of the plate's circle is removed, so the water follows the curved plate exactly
     whatever the gate's parameters (:func:`scenes.geometry.water_polygon`)."""
-    name: str
-    polygon: tuple[Point, ...]
-    velocity: Point = (0.0, 0.0)
-    cut_by: tuple[str, ...] = ()
+    name: str = spec("-", doc="the region's name")
+    polygon: tuple[Point, ...] = spec("m", doc="the corners (x, y) of a simple polygon")
+    velocity: Point = spec("m/s", default=(0.0, 0.0), doc="the water's velocity (u, v) at t = 0")
+    cut_by: tuple[str, ...] = spec("-", default=(), doc="radial gates whose skin plate bounds the region")
 
 
 class HoleLayout(str, enum.Enum):
@@ -129,11 +130,11 @@ class Baffle:
     ``hole_height``; ``layout`` says which of the three holes (bottom edges at ``hole_bottoms``:
     bottom, middle, surface) are open. It becomes thin walls (``side = "both"``) between the open
     holes (:func:`scenes.geometry.all_walls`), named ``NAME`` + ``_0``, ``_1``, ... upwards."""
-    name: str
-    x: float
-    bottom: float
-    top: float
-    layout: HoleLayout = HoleLayout.bottom
+    name: str = spec("-", doc="the baffle's name; its plates are NAME_0, NAME_1, ... upwards")
+    x: float = spec("m", doc="the plate's position")
+    bottom: float = spec("m", doc="the plate's lower end (elevation)")
+    top: float = spec("m", doc="the plate's upper end (elevation)")
+    layout: HoleLayout = spec("-", default=HoleLayout.bottom, doc="which holes are open")
     hole_height: float = spec("m", 0.0, None, lo_open=True, default=3.0)
     hole_bottoms: tuple[float, float, float] = spec(
         "m", doc="bottom edge elevations of the bottom, middle and surface holes")
@@ -152,7 +153,7 @@ class RadialGate:
     it, whose lip stands ``opening`` above the sill at (``sill_x``, ``sill``); the trunnion is
     ``trunnion_height`` above the sill; the plate ends at elevation ``top``. It becomes one thin
     wall (``side = "both"``) named NAME (:func:`scenes.geometry.all_walls`)."""
-    name: str
+    name: str = spec("-", doc="the gate's name (its skin plate's wall name)")
     sill_x: float = spec("m", doc="x of the lip (and of the sill below it)")
     sill: float = spec("m", doc="sill elevation")
     opening: float = spec("m", 0.0, None, lo_open=True, doc="lip height above the sill")
@@ -180,17 +181,17 @@ class RadialGate:
 @dataclass(frozen=True, kw_only=True)
 class Opening:
     """A straight open boundary on the domain box, from ``start`` to ``end`` [m]."""
-    name: str
-    kind: OpeningKind
-    start: Point
-    end: Point
+    name: str = spec("-", doc="the opening's name (an OpenFOAM patch name)")
+    kind: OpeningKind = spec("-", doc="atmosphere, outlet or inlet")
+    start: Point = spec("m", doc="one end (x, y), on a side of the domain box")
+    end: Point = spec("m", doc="the other end (x, y), on the same side")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Domain:
     """The box any fluid may occupy [m]; a fluid particle outside it stops the run."""
-    lower: Point
-    upper: Point
+    lower: Point = spec("m", doc="the lower left corner (x, y)")
+    upper: Point = spec("m", doc="the upper right corner (x, y)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -210,7 +211,7 @@ class Geometry:
 class Fluid:
     rho0: float = spec("kg/m^3", 0.0, None, lo_open=True, default=1000.0, doc="water density")
     nu: float = spec("m^2/s", 0.0, None, default=1.0e-6, doc="water kinematic viscosity")
-    g: Point = (0.0, -9.81)
+    g: Point = spec("m/s^2", default=(0.0, -9.81), doc="gravity (g_x, g_y); |g| <= 1000 m/s^2")
     air_rho0: float = spec("kg/m^3", 0.0, None, lo_open=True, default=1.0,
                            doc="air density (VOF only)")
     air_nu: float = spec("m^2/s", 0.0, None, default=1.48e-5, doc="air kinematic viscosity (VOF only)")
@@ -373,25 +374,26 @@ class Numerics:
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True, kw_only=True)
 class Probe:
-    name: str
-    point: Point
+    """A point where phi, u, v and p are sampled."""
+    name: str = spec("-", doc="the probe's name")
+    point: Point = spec("m", doc="where (x, y)")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Section:
     """A vertical line x = const from y_min to y_max (default: the domain's height)."""
-    name: str
-    x: float
-    y_min: Optional[float] = None
-    y_max: Optional[float] = None
+    name: str = spec("-", doc="the section's name")
+    x: float = spec("m", doc="the section's position")
+    y_min: Optional[float] = spec("m", default=None, doc="its lower end (default: the domain's bottom)")
+    y_max: Optional[float] = spec("m", default=None, doc="its upper end (default: the domain's top)")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Front:
     """The surge front: the largest x of fluid in the band y_min <= y <= y_max."""
-    name: str
-    y_min: float
-    y_max: float
+    name: str = spec("-", doc="the front's name")
+    y_min: float = spec("m", doc="the band's lower edge")
+    y_max: float = spec("m", doc="the band's upper edge")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -409,14 +411,14 @@ class Outputs:
 @dataclass(frozen=True, kw_only=True)
 class Reference:
     """Reference data a scene is compared with (``dataset`` names a loader in compare)."""
-    dataset: str
+    dataset: str = spec("-", doc="the reference data set (martin_moyce_1952_n2)")
     length: float = spec("m", 0.0, None, lo_open=True, doc="the dataset's length scale L")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Scene:
-    name: str
-    description: str = ""
+    name: str = spec("-", doc="1-64 letters, digits, '_' or '-': it names the output folder")
+    description: str = spec("-", default="", doc="one line for `sphvof scenes`")
     geometry: Geometry
     fluid: Fluid = Fluid()
     effects: Effects
