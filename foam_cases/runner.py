@@ -113,11 +113,29 @@ def _stream(cmd: list[str], case: Path, log: Path, end_time: float, quiet: bool)
     return rc, watch
 
 
+def _results(case: Path) -> list[Path]:
+    """The result folders of an earlier run: processor*, postProcessing, VTK, time folders > 0."""
+    return [p for p in case.iterdir()
+            if p.is_dir() and (p.name.startswith("processor") or p.name == "postProcessing"
+                               or p.name == "VTK" or is_time_name(p.name) and float(p.name) > 0)]
+
+
+def _refuse_foreign_results(case: Path, force: bool) -> None:
+    """An earlier run's results in a case sphvof did not write (no marker,
+    scenes.provenance.owned) are the user's: a new run, which removes them first, is refused
+    unless ``force``."""
+    from scenes import SceneError
+    from scenes.provenance import owned
+    old = _results(case)
+    if old and not force and not owned(case):
+        names = ", ".join(sorted(p.name for p in old)[:4]) + (", ..." if len(old) > 4 else "")
+        raise SceneError(f"CASE: {case} holds results that sphvof did not write ({names}), which a new run "
+                         "would remove; allowed: a case without results, one sphvof wrote, or --force")
+
+
 def _clean_results(case: Path) -> None:
-    for p in case.iterdir():
-        if p.is_dir() and (p.name.startswith("processor") or p.name == "postProcessing"
-                           or p.name == "VTK" or is_time_name(p.name) and float(p.name) > 0):
-            shutil.rmtree(p)
+    for p in _results(case):
+        shutil.rmtree(p)
 
 
 def _prune_unlisted_times(case: Path, times: tuple[float, ...]) -> None:
@@ -129,7 +147,7 @@ def _prune_unlisted_times(case: Path, times: tuple[float, ...]) -> None:
             shutil.rmtree(p)
 
 
-def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
+def run_case(case: Path, np: int = 1, quiet: bool = False, force: bool = False) -> dict:
     """Run interFoam in ``case`` (serial for np = 1, else decomposePar + mpirun + reconstructPar).
 
     Returns the meta dict, also written to ``case/meta.json``; raises
@@ -145,6 +163,7 @@ def run_case(case: Path, np: int = 1, quiet: bool = False) -> dict:
     if not (case / "system" / "controlDict").is_file():
         raise FoamError(f"{case} is not an OpenFOAM case (no system/controlDict); write one with "
                         "`sphvof foam write SCENE --out DIR`")
+    _refuse_foreign_results(case, force)
     info = case_info(case)
     scene = load_case_scene(case) if (case / "scene.json").exists() else None
     nonortho = info.get("non_orthogonality_max")

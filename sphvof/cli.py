@@ -152,7 +152,7 @@ def cmd_foam_write(args) -> int:
 def cmd_foam_run(args) -> int:
     import foam_cases
     if foam_cases.is_case(args.scene):
-        meta = foam_cases.run_case(Path(args.scene), np=args.np, quiet=args.quiet)
+        meta = foam_cases.run_case(Path(args.scene), np=args.np, quiet=args.quiet, force=args.force)
         out = Path(args.scene)
     else:
         scene = _load(args)

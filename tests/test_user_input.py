@@ -210,3 +210,18 @@ def test_an_immutable_output_folder_is_refused_before_the_run(tmp_path):
         assert time.perf_counter() - t0 < 5
     finally:
         subprocess.run(["chattr", "-i", str(target)], check=True)
+
+
+def test_running_a_users_own_case_keeps_its_results(tmp_path):
+    """`sphvof foam run CASE` clears an earlier run's results first: in a case sphvof did not
+    write they are the user's, and the run is refused before anything is touched."""
+    case = tmp_path / "mycase"
+    (case / "system").mkdir(parents=True)
+    (case / "system" / "controlDict").write_text("FoamFile { version 2.0; format ascii; class dictionary; "
+                                                 "object controlDict; }\nendTime 1;\n")
+    (case / "0.5").mkdir()
+    (case / "0.5" / "U").write_text("my result")
+    rc, _, err = sphvof("foam", "run", str(case))
+    assert rc == 2
+    one_error(err, "CASE", "0.5", "--force")
+    assert (case / "0.5" / "U").read_text() == "my result"
