@@ -17,9 +17,11 @@ The module holds, for that structure only:
   the loop is one body, as fast as the same terms written out by hand (as plain calls, each with
   its tuple return and error-status check, a force pass costs 25 % more). An effect the scene
   does not name is not in the source, so it is neither compiled nor evaluated;
-- ``force_loop`` (a ``prange`` over particles of the neighbour sums, :mod:`sph.neighbours`'s
-  stencil), ``summation_loop`` (only with a ``summation`` effect), ``eos_loop``, ``sink_loop``
-  (only with a sink);
+- ``force_loop``: each pair within the support once (the half of :mod:`sph.neighbours`'s
+  stencil after the particle), both particles' terms from the one kernel evaluation, the
+  particles split into one chunk per thread with its own accumulators (``Work.acc``);
+  ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
+  ``eos_loop``, ``sink_loop`` (only with a sink);
 - ``evaluate`` (neighbour sort, [summation density], equation of state, forces) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
@@ -155,7 +157,7 @@ from numba import njit, prange
 from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
-from sph.neighbours import sort_by_cell, stencil
+from sph.neighbours import R, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -196,29 +198,110 @@ def {name}(i, s, cell, cell_start, grid, prm):
 
 
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool) -> list[str]:
-    wall_branch = ("            if kind[i] == WALL:\n"
-                   "                drho[i] = wall_sum(i, s, cell, cell_start, grid, prm)[2]\n"
-                   "            else:\n"
-                   "                drho[i] = 0.0") if with_walls else "            drho[i] = 0.0"
+    wall_i = ("                    elif ki == WALL:\n"
+              "                        sdr += wall_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
+    wall_j = ("                    elif kj == WALL:\n"
+              "                        drho_c[j] += wall_pair(j, i, -x_ij, -y_ij, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
+    wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
     out = [f'''@njit(parallel=True, fastmath=FASTMATH, cache=True)
 def force_loop(s, cell, cell_start, grid, w, prm):
-    """The fluid pair terms summed over each fluid particle's neighbours plus its particle
-    terms; for a wall particle the wall pair terms' density rate."""
+    """Every pair within the kernel support once: j in the half stencil of i (after i in i's
+    own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
+    gives both particles' terms: the fluid pair terms for a fluid particle, the wall pair
+    terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...)).
+    i's terms add up in registers; j's go into the accumulator rows of i's chunk,
+    ``w.acc[c]``, of which chunk c touches only the slots lo_c <= j < reach_c (its first slot
+    to the end of the stencil rows above its last one), so no two threads write one slot and
+    each zeroes and sums only its span. Then, per particle, the chunks' sums plus the particle
+    terms. Half the candidates and kernel evaluations of summing each particle's full
+    stencil; the pair terms are the same functions."""
     ax = w.ax
     ay = w.ay
     drho = w.drho
+    acc = w.acc
     kind = s.kind
-    for i in prange(kind.size):
+    x = s.x
+    y = s.y
+    n = kind.size
+    n_chunks = acc.shape[0]
+    inv_h = prm[INV_H]
+    w_norm = prm[W_NORM]
+    f_norm = prm[F_NORM]
+    support2 = prm[SUPPORT2]
+    ncx = grid.ncx
+    ncy = grid.ncy
+    spans = np.empty((n_chunks, 2), np.int64)
+    for c in prange(n_chunks):
+        lo = c * n // n_chunks
+        hi = (c + 1) * n // n_chunks
+        reach = lo
+        if hi > lo:
+            reach = cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx]
+            reach = min(max(reach, hi), n)
+        spans[c, 0] = lo
+        spans[c, 1] = reach
+        ax_c = acc[c, 0]
+        ay_c = acc[c, 1]
+        drho_c = acc[c, 2]
+        ax_c[lo:reach] = 0.0
+        ay_c[lo:reach] = 0.0
+        drho_c[lo:reach] = 0.0
+        for i in range(lo, hi):
+            ki = kind[i]
+            if ki == GONE:
+                continue
+            xi = x[i]
+            yi = y[i]
+            ci = cell[i]
+            cyi = ci // ncx
+            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * ncx, cyi, grid)
+            sax = 0.0
+            say = 0.0
+            sdr = 0.0
+            for cy in range(cyi, cy_hi):
+                row = cy * ncx
+                j0 = i + 1 if cy == cyi else cell_start[row + cx_lo]
+                for j in range(j0, cell_start[row + cx_hi + 1]):
+                    x_ij = xi - x[j]
+                    y_ij = yi - y[j]
+                    r2 = x_ij * x_ij + y_ij * y_ij
+                    if r2 >= support2:
+                        continue
+                    q = np.sqrt(r2) * inv_h
+                    w_ij = w_norm * kernel_w(q)
+                    f_ij = f_norm * kernel_fq(q)
+                    if ki == FLUID:
+                        a, b, d = fluid_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
+                        sax += a
+                        say += b
+                        sdr += d
+{wall_i}                    kj = kind[j]
+                    if kj == FLUID:
+                        a, b, d = fluid_pair(j, i, -x_ij, -y_ij, r2, w_ij, f_ij, s, prm)
+                        ax_c[j] += a
+                        ay_c[j] += b
+                        drho_c[j] += d
+{wall_j}            ax_c[i] += sax
+            ay_c[i] += say
+            drho_c[i] += sdr
+    for i in prange(n):
+        sx = 0.0
+        sy = 0.0
+        sd = 0.0
+        for c in range(n_chunks):
+            if spans[c, 0] <= i < spans[c, 1]:
+                sx += acc[c, 0, i]
+                sy += acc[c, 1, i]
+                sd += acc[c, 2, i]
         if kind[i] == FLUID:
-            sax, say, sdr = fluid_sum(i, s, cell, cell_start, grid, prm)
-            a, b, c = fluid_particle(i, s, prm)
-            ax[i] = sax + a
-            ay[i] = say + b
-            drho[i] = sdr + c
+            a, b, d = fluid_particle(i, s, prm)
+            ax[i] = sx + a
+            ay[i] = sy + b
+            drho[i] = sd + d
         else:
             ax[i] = 0.0
             ay[i] = 0.0
-{wall_branch}''', '''@njit(parallel=True, cache=True)
+            drho[i] = {wall_drho}''', '''@njit(parallel=True, cache=True)
 def eos_loop(rho, p, prm):
     for i in prange(rho.size):
         p[i] = eos(rho[i], prm)''']
@@ -388,9 +471,6 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> 
     src.chain("wall_pair", PAIR_ARGS, calls["wall_pair"])
     src.chain("fluid_particle", PARTICLE_ARGS, calls["fluid_particle"])
     src.chain("sink", PARTICLE_ARGS, calls["fluid_sink"], kind="or")
-    src.parts.append(_neighbour_sum("fluid_sum", "fluid_pair"))
-    if calls["wall_pair"]:
-        src.parts.append(_neighbour_sum("wall_sum", "wall_pair"))
     if summation:
         src.chain("summation_body", PAIR_ARGS, [summation])
         src.parts.append(_neighbour_sum("summation_sum", "summation_body"))

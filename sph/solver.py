@@ -29,7 +29,7 @@ from .kernels import KERNELS
 from .neighbours import empty_state, grid_for
 from .numerics import derive
 from .particles import Particles, make_particles
-from .state import STATE_FIELDS, State, Work, fields
+from .state import STATE_FIELDS, State, Work, fields, force_accumulators
 
 
 class SimulationUnstable(RuntimeError):
@@ -177,7 +177,8 @@ class Simulation:
         self.grid = grid_for(guard_box(self.scene), pa.x, pa.y, self.num.support)
         # one cell past the grid: the sink of removed particles (neighbours.compute_cells)
         self.work = Work(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
-                         np.zeros(self.grid.ncx * self.grid.ncy + 2, np.int64), np.zeros(n, np.int64))
+                         np.zeros(self.grid.ncx * self.grid.ncy + 2, np.int64), np.zeros(n, np.int64),
+                         force_accumulators(n))
         self.bounds = G.bounds_for(self.scene, self.num.support)
 
     # the state's and the evaluation's arrays by name (cell-sorted; they change order every step)
@@ -227,7 +228,8 @@ class Simulation:
         n = self.state.x.size
         self.back = empty_state(n)
         self.work = Work(*(np.ascontiguousarray(arrays[name]) for name in ("p", "ax", "ay", "drho")),
-                         self.work.cell_start, np.zeros(n, np.int64))
+                         self.work.cell_start, np.zeros(n, np.int64),
+                         force_accumulators(n, self.work.acc.shape[0]))
 
     def _arrays(self) -> dict:
         return {name: getattr(self, name) for name in self.PER_PARTICLE}

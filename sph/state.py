@@ -4,7 +4,8 @@
   solver holds two of them, the current one and a scratch one of the same size; the evaluation
   gathers the current one into the scratch one in cell order and the two swap.
 - :class:`Work`: per-particle results of an evaluation (pressure, accelerations, density rate)
-  and the cell list (``cell_start``, ``order``); not reordered.
+  and the cell list (``cell_start``, ``order``), and the force loop's per-chunk accumulators
+  (``acc``, one chunk per thread: :func:`force_accumulators`); not reordered.
 - :class:`Fields`: what an effect's pair or particle function reads (positions, velocities,
   density, pressure, mass, kind), a view of the cell-sorted state and the pressure.
 - :class:`Grid`: the cell list's geometry; :class:`Bounds`: what the guards test against.
@@ -45,6 +46,7 @@ class Work(NamedTuple):
     drho: np.ndarray
     cell_start: np.ndarray   # int64, ncx * ncy + 2: the slots of each cell, then the sink cell
     order: np.ndarray        # int64: the counting sort's permutation
+    acc: np.ndarray          # (chunks, 3, n): each force-loop chunk's pair sums (ax, ay, drho)
 
 
 class Fields(NamedTuple):
@@ -74,6 +76,15 @@ class Bounds(NamedTuple):
 
 def empty_like_state(s: State) -> State:
     return State(*(np.empty_like(a) for a in s))
+
+
+def force_accumulators(n: int, chunks: int | None = None) -> np.ndarray:
+    """The force loop's accumulators for n particles: one (ax, ay, drho) row set per chunk, a
+    chunk per thread of numba's pool (sph.compose's ``force_loop``)."""
+    if chunks is None:
+        import numba
+        chunks = numba.get_num_threads()
+    return np.zeros((max(int(chunks), 1), 3, n))
 
 
 def fields(s: State, p: np.ndarray) -> Fields:

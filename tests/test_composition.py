@@ -157,3 +157,88 @@ def test_no_built_in_scene_is_named_in_code():
     for name in builtin_names():
         where = [rel for rel, text in sources.items() if name in text]
         assert where == [], f"built-in scene {name!r} named in {where}"
+
+
+# ----------------------------------------------------------------------------------------------
+# the force loop: each pair once, both sides, against the full-stencil sums
+# ----------------------------------------------------------------------------------------------
+def _full_stencil_sums(sim):
+    """Each particle's sums over its whole stencil with the composed module's own pair
+    functions (the gather form: every pair visited from both ends), plus the particle terms."""
+    import numpy as np
+    from numba import njit
+
+    from sph.effects.base import F_NORM, FLUID, INV_H, SUPPORT2, W_NORM, WALL
+    from sph.neighbours import stencil
+    mod = sim.compiled.module
+    fluid_pair, wall_pair, fluid_particle = mod.fluid_pair, mod.wall_pair, mod.fluid_particle
+    kernel_w, kernel_fq = mod.kernel_w, mod.kernel_fq
+
+    @njit
+    def sums(s, cell, cell_start, grid, prm, out):
+        for i in range(s.x.size):
+            if s.kind[i] != FLUID and s.kind[i] != WALL:
+                continue
+            ci = cell[i]
+            cyi = ci // grid.ncx
+            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * grid.ncx, cyi, grid)
+            for cy in range(cy_lo, cy_hi):
+                row = cy * grid.ncx
+                for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
+                    x_ij = s.x[i] - s.x[j]
+                    y_ij = s.y[i] - s.y[j]
+                    r2 = x_ij * x_ij + y_ij * y_ij
+                    if r2 >= prm[SUPPORT2] or j == i:
+                        continue
+                    q = np.sqrt(r2) * prm[INV_H]
+                    w_ij = prm[W_NORM] * kernel_w(q)
+                    f_ij = prm[F_NORM] * kernel_fq(q)
+                    if s.kind[i] == FLUID:
+                        a, b, d = fluid_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
+                        out[i, 0] += a
+                        out[i, 1] += b
+                        out[i, 2] += d
+                    else:
+                        out[i, 2] += wall_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)[2]
+            if s.kind[i] == FLUID:
+                a, b, d = fluid_particle(i, s, prm)
+                out[i, 0] += a
+                out[i, 1] += b
+                out[i, 2] += d
+
+    from sph.state import fields
+    out = np.zeros((sim.x.size, 3))
+    sums(fields(sim.state, sim.work.p), sim.state.cell, sim.work.cell_start, sim.grid, sim.prm, out)
+    return out
+
+
+def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
+    """The force loop evaluates each pair once and gives both particles their terms (each from
+    its own side), split into per-thread chunks with their own accumulators. Against the plain
+    full-stencil sums of the same pair functions, in a dam break mid-collapse (fluid-fluid,
+    fluid-wall and wall-wall pairs, viscosity active) and in the sluice gate's constant-head variant (buffer
+    particles of the inflow, an outlet): equal to round-off (1e-10 of the largest term; the summation
+    order differs), with one chunk, two, and a count that does not divide the particles."""
+    import numpy as np
+
+    from scenes import load_scene
+    from sph.solver import Simulation
+    from sph.state import force_accumulators
+    from sph.effects.base import BUFFER, FLUID, WALL
+    for name, preset, over, steps in (
+            ("dam_break", None, ["numerics.dx=0.008"], 300),
+            ("sluice_gate", "constant_head", ["numerics.dx=0.5", "numerics.end_time=0.5"], 50)):
+        sim = Simulation(load_scene(name, preset=preset, overrides=over))
+        sim.warm_up()
+        sim._advance(1e9, max_steps=steps)
+        kinds = set(np.unique(sim.kind).tolist())
+        assert {FLUID, WALL} <= kinds and (name == "dam_break" or BUFFER in kinds), kinds
+        for chunks in (1, 2, 7):
+            sim.work = sim.work._replace(acc=force_accumulators(sim.x.size, chunks))
+            sim.evaluate()
+            got = np.stack([sim.ax, sim.ay, sim.drho], axis=1)
+            want = _full_stencil_sums(sim)
+            scale = np.abs(want).max(axis=0)
+            err = np.abs(got - want).max(axis=0) / scale
+            assert (err < 1e-10).all(), (name, chunks, err, kinds)
+        assert np.abs(sim.ax).max() > 0 and np.abs(sim.drho).max() > 0
