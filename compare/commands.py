@@ -126,15 +126,18 @@ def cmd_compare(args) -> int:
               f"{'run now' if ran_a or ran_b else 'reused'})": round(time.perf_counter() - t_runs, 2)}
     with atomic_folder(out, args.force, kind="compare report") as tmp:
         summary = build(sph, foam, tmp, times=times, say=say, scene=scene, stages=stages)
+    from .report import shown
+    mm = lambda v: v * 1000 if v is not None and math.isfinite(v) else math.nan
     for r in summary["free_surface"]:
-        say(f"  free surface t = {r['t']:g} s: agreement {r['agreement_percent']:.1f} %, "
-            f"RMSE {r['rmse_m'] * 1000:.1f} mm")
+        say(f"  free surface t = {r['t']:g} s: agreement {shown(r['agreement_percent'], '.1f')} %, "
+            f"RMSE {shown(mm(r['rmse_m']), '.1f')} mm")
     for r in summary["discrepancies"]:
         if r["quantity"] == "front":
             # a lag needs two series on one uniform time grid; an experiment's records are not
-            lag = (f"{r['lag_s'] * 1000:.0f} ms" if math.isfinite(r["lag_s"])
-                   else "n/a (the experiment's times are not a uniform grid)")
-            say(f"  front {r['test']} vs {r['reference']}: RMSE {r['rmse'] * 1000:.1f} mm, "
-                f"rel. L2 {r['rel_l2']:.3f}, lag {lag}")
+            why = ("the records have no time series to lag" if r["test"] in ("SPH", "VOF")
+                   and r["reference"] not in ("SPH", "VOF") else "no common times")
+            lag = shown(mm(r["lag_s"]), ".0f", why)
+            say(f"  front {r['test']} vs {r['reference']}: RMSE {shown(mm(r['rmse']), '.1f')} mm, "
+                f"rel. L2 {shown(r['rel_l2'], '.3f')}, lag {lag}{'' if lag.startswith('n/a') else ' ms'}")
     say(f"report: {out / 'report.html'} ({time.perf_counter() - t0:.0f} s)")
     return 0

@@ -6,7 +6,7 @@ carries reference data (:mod:`compare.experiments`), adds the part of the scene'
 (``[report] kind``, :mod:`compare.postprocess`), and writes to ``out``:
 
 - ``report.html`` (self-contained: figures inlined) and ``report.md`` (figures beside it);
-- ``figures/*.png``: snapshots side by side (pyvista, off screen), free-surface overlays,
+- ``figures/*.png``: snapshots of both runs cropped to the water (matplotlib), free-surface overlays,
   section, front and probe time series;
 - ``series.csv`` (every series on the common time grid), ``profiles.csv`` (depth profiles at the
   chosen times), ``discrepancies.csv`` and ``summary.json`` (every number of the report).
@@ -107,7 +107,8 @@ def build(sph_run, foam_run, out: Path, times=None, say=print, scene=None, stage
                      "times": list(times)},
         "free_surface": fs,
         "discrepancies": rows,
-        "post_processing": {"kind": scene.report.kind, "key": section.key if section else None},
+        "post_processing": {"kind": scene.report.kind, "key": section.key if section else None,
+                            "tables": [list(t) for t in section.tables] if section else []},
         **({section.key: section.data} if section else {}),
         "figures": figs,
         "report_seconds": None,
@@ -182,76 +183,133 @@ def _plt():
     return plt
 
 
-def _quads(fr):
-    import pyvista as pv
-    c, hx, hy = fr.C, fr.hx, fr.hy
-    corners = np.stack([np.column_stack([c[:, 0] + sx * hx / 2, c[:, 1] + sy * hy / 2, np.zeros(len(c))])
-                        for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))], axis=1).reshape(-1, 3)
-    n = len(c)
-    faces = np.column_stack([np.full(n, 4), 4 * np.arange(n)[:, None] + np.arange(4)]).ravel()
-    return pv.PolyData(corners, faces)
+def water_box(frames, scene, margin: float = 0.06) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) [m] of the water in ``frames`` (SPH fluid particles, VOF cells with
+    alpha.water >= 0.05) with a margin of ``margin`` of its extent on each axis, clipped to the domain:
+    the view of the snapshots, so that they show the water rather than the air above it."""
+    (dx0, dy0), (dx1, dy1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    xs, ys = [], []
+    for fr in frames:
+        if hasattr(fr, "alpha"):
+            wet = fr.alpha >= 0.05
+            xs += [fr.C[wet, 0] - fr.hx[wet] / 2, fr.C[wet, 0] + fr.hx[wet] / 2]
+            ys += [fr.C[wet, 1] - fr.hy[wet] / 2, fr.C[wet, 1] + fr.hy[wet] / 2]
+        else:
+            xs.append(fr.x[fr.fluid])
+            ys.append(fr.y[fr.fluid])
+    x, y = np.concatenate(xs) if xs else np.array([]), np.concatenate(ys) if ys else np.array([])
+    ok = np.isfinite(x) & np.isfinite(y)
+    if not ok.any():
+        return dx0, dx1, dy0, dy1
+    x, y = x[ok], y[ok]
+    px, py = margin * (x.max() - x.min()), margin * (y.max() - y.min())
+    return (max(dx0, x.min() - px), min(dx1, x.max() + px), max(dy0, y.min() - py), min(dy1, y.max() + py))
+
+
+def draw_walls(ax, scene, color="0.25", lw=1.2) -> None:
+    """The scene's walls as lines (arcs as polylines of 1/200 of the domain's width)."""
+    from scenes import geometry as geo
+    (x0, _), (x1, _) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    for wall in geo.all_walls(scene.geometry):
+        pts = geo.path_polyline(wall, (x1 - x0) / 200)
+        ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw)
+
+
+def stacked(box) -> bool:
+    """Panels of a view ``box`` wider than twice its height are stacked (a row of them would be
+    thin strips); others sit side by side."""
+    x0, x1, y0, y1 = box
+    return (x1 - x0) > 2.0 * (y1 - y0)
+
+
+def panel_grid(n: int, box, width: float = 11.0):
+    """A figure of ``n`` panels of the view ``box`` at equal aspect, stacked or side by side
+    (:func:`stacked`), with room for each panel's colour bar: (fig, axes, colour-bar orientation)."""
+    plt = _plt()
+    x0, x1, y0, y1 = box
+    aspect = (y1 - y0) / (x1 - x0)
+    if stacked(box):
+        w = width * 0.86                                  # the rest: the vertical colour bars
+        fig, axes = plt.subplots(n, 1, figsize=(width, n * (w * aspect + 0.55) + 0.4),
+                                 layout="constrained", squeeze=False)
+        return fig, list(axes[:, 0]), "vertical"
+    w = 0.86 * width / n                                   # the rest: the axes' labels
+    fig, axes = plt.subplots(1, n, figsize=(width, min(w * aspect, 9.0) + 1.2), layout="constrained",
+                             squeeze=False)
+    return fig, list(axes[0]), "horizontal"
+
+
+def _marker_size(fig, ax, box, spacing: float) -> float:
+    """Scatter marker area [pt^2] of a square ``spacing`` [m] wide in ``ax`` showing ``box``."""
+    fig.canvas.draw()     # the constrained layout fixes the axes' size
+    bb = ax.get_window_extent()
+    pts_per_m = min(bb.width / (box[1] - box[0]), bb.height / (box[3] - box[2])) * 72.0 / fig.dpi
+    return max(0.5, (spacing * pts_per_m) ** 2)
+
+
+def cell_collection(fr, values, cmap, clim, wet=None):
+    """VOF cells as filled rectangles coloured by ``values`` (``wet``: the cells to draw)."""
+    from matplotlib.collections import PolyCollection
+    sel = np.ones(len(fr.C), bool) if wet is None else wet
+    c, hx, hy = fr.C[sel], fr.hx[sel] / 2, fr.hy[sel] / 2
+    verts = np.stack([np.column_stack([c[:, 0] + sx * hx, c[:, 1] + sy * hy])
+                      for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))], axis=1)
+    pc = PolyCollection(verts, array=np.asarray(values)[sel], cmap=cmap, edgecolors="face", linewidths=0.2)
+    pc.set_clim(*clim)
+    return pc
 
 
 def _snapshots(a, b, times, folder: Path, scene) -> list[str]:
-    """SPH particles coloured by speed | VOF alpha.water | VOF speed (where alpha >= 1/2)."""
-    import os
-    if not os.environ.get("DISPLAY"):
-        # headless: render through EGL directly instead of trying X first (VTK then warns "bad X
-        # server connection" before falling back to EGL anyway)
-        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista as pv
-    pv.OFF_SCREEN = True
-    files = []
-    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    """SPH particles coloured by speed | VOF alpha.water | VOF speed (where alpha >= 1/2), one
+    figure per time. The view is the box of the water over every snapshot of both runs
+    (:func:`water_box`: the same view at each time); the three panels are stacked for a wide
+    view and side by side otherwise (:func:`stacked`), each with its own colour bar.
+    matplotlib with its constrained layout, which keeps a colour bar's label clear of its tick
+    labels and the panels of its titles, and renders without an OpenGL context."""
+    plt = _plt()
+    frames = {}
     for t in times:
         try:
-            fa, fb = a.frame(t), b.frame(t)
+            frames[t] = (a.frame(t), b.frame(t))
         except KeyError:
             continue
+    if not frames:
+        return []
+    box = water_box([f for pair in frames.values() for f in pair], scene)
+    spacing = float(a.meta["numerics"]["dx"])
+    files = []
+    for t, (fa, fb) in frames.items():
         xa, ya, spa = fa.fluid_speed()
         spb = fb.speed()
-        vmax = float(max(np.nanmax(spa) if len(spa) else 0, np.nanmax(spb[fb.alpha >= 0.5]) if (fb.alpha >= 0.5).any() else 0, 1e-6))
-        w = 520
-        aspect = (y1 - y0) / (x1 - x0)
-        hgt = int(min(max(w * aspect * 1.25, 260), 900))
-        pl = pv.Plotter(shape=(1, 3), off_screen=True, window_size=(3 * w, hgt), border=False)
-        pl.set_background("white")
-        box = pv.Box(bounds=(x0, x1, y0, y1, 0, 0)).extract_all_edges()
-        panels = [("SPH: particles, speed [m/s]", "sph"), ("VOF: alpha.water", "alpha"), ("VOF: speed [m/s]", "speed")]
-        for k, (title, what) in enumerate(panels):
-            pl.subplot(0, k)
-            pl.add_mesh(box, color="grey", line_width=1)
-            bar = {"title": title, "color": "black", "vertical": False, "position_x": 0.15, "position_y": 0.02,
-                   "width": 0.7, "height": 0.06, "title_font_size": 14, "label_font_size": 12, "n_labels": 3}
-            if what == "sph":
-                walls = fa.kind != 0
-                if walls.any():
-                    pl.add_mesh(pv.PolyData(np.column_stack([fa.x[walls], fa.y[walls], np.zeros(walls.sum())])),
-                                color="#999999", point_size=2, lighting=False)
-                cloud = pv.PolyData(np.column_stack([xa, ya, np.zeros(len(xa))]))
-                cloud["speed"] = spa
-                pl.add_mesh(cloud, scalars="speed", cmap="viridis", clim=(0, vmax), point_size=4,
-                            lighting=False, scalar_bar_args=bar)
+        wet = fb.alpha >= 0.5
+        vmax = float(max(np.nanmax(spa) if len(spa) else 0, np.nanmax(spb[wet]) if wet.any() else 0, 1e-6))
+        fig, axes, orient = panel_grid(3, box)
+        size = _marker_size(fig, axes[0], box, spacing)
+        walls = fa.kind != 0
+        panels = [("SPH: particles", "speed [m/s]"), ("VOF: alpha.water", "alpha.water"),
+                  ("VOF: cells with alpha.water >= 1/2", "speed [m/s]")]
+        for ax, (title, label) in zip(axes, panels):
+            if title.startswith("SPH"):
+                ax.scatter(fa.x[walls], fa.y[walls], s=size * 0.3, c="0.6", marker="s", linewidths=0)
+                m = ax.scatter(xa, ya, c=spa, s=size, marker="s", cmap="viridis", vmin=0, vmax=vmax,
+                               linewidths=0, rasterized=True)
+            elif label == "alpha.water":
+                m = ax.add_collection(cell_collection(fb, fb.alpha, "Blues", (0, 1), fb.alpha >= 0.01))
             else:
-                q = _quads(fb)
-                if what == "alpha":
-                    q.cell_data["alpha"] = fb.alpha
-                    pl.add_mesh(q, scalars="alpha", cmap="Blues", clim=(0, 1), lighting=False,
-                                scalar_bar_args=bar)
-                else:
-                    q.cell_data["speed"] = np.where(fb.alpha >= 0.5, spb, np.nan)
-                    pl.add_mesh(q, scalars="speed", cmap="viridis", clim=(0, vmax), nan_opacity=0.0,
-                                lighting=False, scalar_bar_args=bar)
-            pl.add_text(f"t = {t:g} s", font_size=10, color="black")
-            pl.view_xy()
-            pl.enable_parallel_projection()
-            pl.reset_camera(bounds=(x0, x1, y0 - 0.12 * (y1 - y0), y1, 0, 0))
-            pl.camera.focal_point = (0.5 * (x0 + x1), y0 + 0.44 * (y1 - y0), 0.0)
-            pl.camera.position = (0.5 * (x0 + x1), y0 + 0.44 * (y1 - y0), 1.0)
-            pl.camera.parallel_scale = 0.5 * max(1.16 * (y1 - y0), 1.16 * (x1 - x0) * hgt / w)
+                m = ax.add_collection(cell_collection(fb, spb, "viridis", (0, vmax), wet))
+            draw_walls(ax, scene)
+            ax.set(xlim=box[:2], ylim=box[2:], aspect="equal")
+            ax.set_title(f"{title}, t = {t:g} s", fontsize=9)
+            ax.tick_params(labelsize=7)
+            ax.set_ylabel("y [m]", fontsize=8)
+            ax.set_xlabel("x [m]", fontsize=8)
+            cb = fig.colorbar(m, ax=ax, orientation=orient, label=label,
+                              **({"shrink": 0.9, "pad": 0.01} if orient == "vertical" else {"shrink": 0.8}))
+            cb.ax.tick_params(labelsize=7)
+            cb.set_label(label, fontsize=8)
         name = f"snapshot_t{t:g}.png"
-        pl.screenshot(str(folder / name))
-        pl.close()
+        fig.savefig(folder / name, dpi=110)
+        plt.close(fig)
         files.append(f"figures/{name}")
     return files
 
@@ -315,6 +373,14 @@ def _safe(name: str) -> str:
 # ----------------------------------------------------------------------------------------------
 # Markdown and HTML
 # ----------------------------------------------------------------------------------------------
+def shown(value, spec: str, why: str = "") -> str:
+    """``value`` formatted by ``spec`` for a printed summary, or "n/a" (with ``why`` in
+    brackets) where it is missing or not finite: a summary never prints "nan"."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return f"n/a ({why})" if why else "n/a"
+    return format(value, spec)
+
+
 def _fmt(v, digits=4):
     if v is None:
         return "-"
@@ -355,6 +421,13 @@ def _tables(s: dict, section=None) -> list[tuple[str, list[str], list[list[str]]
     if section is not None:
         t.extend(section.tables)
     return t
+
+
+def tables(summary: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+    """(title, header, rows) of every table of a report from its summary (as :func:`build`
+    returns it and summary.json holds it), the scene kind's last: what the report shows, for
+    other pages to show too (the validation gallery)."""
+    return _tables(summary) + [tuple(t) for t in summary.get("post_processing", {}).get("tables", [])]
 
 
 def _md_table(header, rows):

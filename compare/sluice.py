@@ -229,26 +229,31 @@ def _spacing(run) -> float:
 
 
 def _walls(ax, scene):
-    from scenes import geometry as geo
-    for wall in geo.all_walls(scene.geometry):
-        pts = geo.path_polyline(wall, 0.2)
-        ax.plot(pts[:, 0], pts[:, 1], color="0.25", lw=1.2)
+    from .report import draw_walls
+    draw_walls(ax, scene)
 
 
 def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
-    """Speed and gauge pressure of the fluid at the paper's times (Figs. 5-6), one PNG each."""
+    """Speed and gauge pressure of the fluid at the paper's times (its Fig. 6), one PNG each:
+    the times stacked, each panel the box of the water over those times
+    (compare.report.water_box), one colour bar beside them."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from .report import water_box
     out.mkdir(parents=True, exist_ok=True)
     times = [t for t in times if min(abs(t - s) for s in run.times) < 1e-6]
+    if not times:
+        return []
     scene = run.scene
-    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    box = water_box([run.frame(t) for t in times], scene)
+    aspect = (box[3] - box[2]) / (box[1] - box[0])
     files = []
     for qty, label, cmap, lim in (("speed", "speed [m/s]", "viridis", (0, 16)),
                                   ("pressure", "gauge pressure [kPa]", "coolwarm", (-20, 160))):
-        fig, axes = plt.subplots(len(times), 1, figsize=(12, 1.45 * len(times) + 0.6), sharex=True,
-                                 squeeze=False)
+        fig, axes = plt.subplots(len(times), 1, figsize=(12, len(times) * (10.3 * aspect + 0.35) + 0.7),
+                                 sharex=True, squeeze=False, layout="constrained")
         for ax, t in zip(axes[:, 0], times):
             x, y, u, v, p = _fluid_points(run, t)
             val = np.hypot(u, v) if qty == "speed" else p / 1e3
@@ -256,14 +261,12 @@ def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
                             vmin=lim[0], vmax=lim[1],
                             linewidths=0, rasterized=True)
             _walls(ax, scene)
-            ax.set_xlim(x0, x1)
-            ax.set_ylim(y0, y1)
-            ax.set_aspect("equal")
-            ax.text(0.005, 0.9, f"t = {t:g} s", transform=ax.transAxes, fontsize=8, va="top")
+            ax.set(xlim=box[:2], ylim=box[2:], aspect="equal")
+            ax.set_title(f"t = {t:g} s", fontsize=8, loc="left", pad=2)
             ax.set_ylabel("y [m]", fontsize=7)
             ax.tick_params(labelsize=7)
         axes[-1, 0].set_xlabel("x [m]")
-        fig.colorbar(sc, ax=axes[:, 0], label=label, shrink=0.6, pad=0.01)
+        fig.colorbar(sc, ax=axes[:, 0], label=label, shrink=0.8, pad=0.01)
         fig.suptitle(f"{run.source}: {label.split(' [')[0]}", fontsize=10)
         path = out / f"{run.source.lower()}_{qty}.png"
         fig.savefig(path, dpi=110)
@@ -272,15 +275,40 @@ def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
     return files
 
 
+def model_figure(scene, out: Path) -> Path:
+    """The model at t = 0 (the paper's Fig. 5): walls, the initial water and the scene's
+    sections with their names."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Polygon
+    out.mkdir(parents=True, exist_ok=True)
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    fig, ax = plt.subplots(figsize=(12, 12 * (y1 - y0) / (x1 - x0) + 1.0), layout="constrained")
+    for w in scene.geometry.water:
+        ax.add_patch(Polygon(np.asarray(geo.water_polygon(scene.geometry, w)), closed=True,
+                             facecolor="#9cc3e6", edgecolor="none"))
+    _walls(ax, scene)
+    for sec in scene.outputs.sections:
+        ax.axvline(sec.x, color="C3", lw=0.7, ls="--")
+        ax.text(sec.x, y1, f" {sec.x:g}", rotation=90, va="top", ha="right", fontsize=7, color="C3")
+    ax.set(xlim=(x0, x1), ylim=(y0, y1), aspect="equal", xlabel="x [m]", ylabel="elevation [m]",
+           title=f"{scene.name}: the model at t = 0, sections (dashed) at x [m]")
+    path = out / "model.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def vector_figure(run, out: Path, times=VECTOR_TIMES, region=(55.0, 135.0)) -> Path | None:
-    """Velocity vectors in the gate-basin region at 7.5 and 8.5 s (the paper's Figs. 7-8)."""
+    """Velocity vectors in the gate-basin region at 7.5 and 8.5 s (the paper's Fig. 7)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     times = [t for t in times if min(abs(t - s) for s in run.times) < 1e-6]
     if not times:
         return None
-    fig, axes = plt.subplots(len(times), 1, figsize=(12, 2.4 * len(times)), squeeze=False)
+    fig, axes = plt.subplots(len(times), 1, figsize=(12, 2.6 * len(times)), squeeze=False, layout="constrained")
     for ax, t in zip(axes[:, 0], times):
         x, y, u, v, _ = _fluid_points(run, t)
         sel = (x >= region[0]) & (x <= region[1])
@@ -309,7 +337,7 @@ def vector_figure(run, out: Path, times=VECTOR_TIMES, region=(55.0, 135.0)) -> P
 
 def history_figures(series: dict[str, dict], out: Path) -> list[Path]:
     """Section-mean velocity histories at x = 61/65 m and at 85/105 m, each solver, with the
-    paper's values as markers. ``series``: {solver label: read_sections(...)}."""
+    paper's values as markers (its Figs. 8 and 9). ``series``: {solver label: read_sections(...)}."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -410,18 +438,22 @@ def run_report(run_path: Path, say=print) -> dict:
     tmp.rename(final)
     res["figures"] = sorted(str(p.relative_to(run_path)) for p in final.glob("*.png"))
     write_json(run_path / "hydraulics.json", res)
+    from .report import shown as s_
     j = res["jet"]
-    say(f"jet (t = {j['window_s'][0]:g}-{j['window_s'][1]:g} s): H = {j['H_m']:.2f} m, y1 = {j['y1_m']:.2f} m "
-        f"(Cc {j['Cc']:.3f}), V1 = {j['V1_ms']:.2f} m/s, q = {j['q_m2s']:.2f} m^2/s, Cd = {j['Cd']:.3f}, "
-        f"Fr1 = {j['Fr1']:.2f}, Belanger y2 = {j['y2_belanger_m']:.2f} m")
+    dry = "the section is dry in the window"
+    say(f"jet (t = {j['window_s'][0]:g}-{j['window_s'][1]:g} s): H = {s_(j['H_m'], '.2f')} m, "
+        f"y1 = {s_(j['y1_m'], '.2f', dry)} m (Cc {s_(j['Cc'], '.3f')}), V1 = {s_(j['V1_ms'], '.2f')} m/s, "
+        f"q = {s_(j['q_m2s'], '.2f')} m^2/s, Cd = {s_(j['Cd'], '.3f')}, Fr1 = {s_(j['Fr1'], '.2f')}, "
+        f"Belanger y2 = {s_(j['y2_belanger_m'], '.2f')} m")
     r = res.get("replenishment")
     if r is None:
         v = res.get("volumes_m2", {})
-        say(f"volumes at the end [m^2]: in the domain {v.get('volume', math.nan):.1f}, "
-            f"inflow {v.get('inflow', math.nan):.1f}, outflow {v.get('outflow', math.nan):.1f}")
+        none = "no volumes.csv"
+        say(f"volumes at the end [m^2]: in the domain {s_(v.get('volume'), '.1f', none)}, "
+            f"inflow {s_(v.get('inflow'), '.1f', none)}, outflow {s_(v.get('outflow'), '.1f', none)}")
         return res
     say(f"replenishment to t = {r['t_end_s']:g} s: baffle {r['inflow_m2']:.0f} m^2, gate {r['gate_outflow_m2']:.0f} m^2, "
-        f"lambda = {r['lambda_percent']:.1f} %")
+        f"lambda = {s_(r['lambda_percent'], '.1f', 'nothing passed the gate')} %")
     return res
 
 
@@ -521,9 +553,16 @@ def compare_section(scene, sph, vof, series_sph: dict, series_vof: dict, referen
     if not ((Path(sph.path) / "sections.csv").exists() and (Path(vof.path) / "sections.csv").exists()):
         return None
     sl = compare_runs(sph.path, vof.path, figures)
-    names = [p.name for p in sl.pop("figure_paths")]
+    names = [model_figure(scene, figures).name]
+    for run in (sph, vof):
+        names += [p.name for p in field_figures(run, figures)]
+    for run in (sph, vof):
+        v = vector_figure(run, figures)
+        names += [v.name] if v is not None else []
+    names += [p.name for p in sl.pop("figure_paths")]
     return ReportSection("sluice", sl, names, tables=report_tables(sl),
-                         heading="Sluice gate: section histories (sections.csv of both runs)")
+                         heading="Sluice gate: the paper's views (Figs. 5-9): the model, the fields at "
+                                 "its times, the velocity vectors, the section histories")
 
 
 POST_PROCESSING = PostProcessing(kind="sluice", missing=missing, after_run=after_run, compare=compare_section)
