@@ -284,9 +284,47 @@ def test_regenerate_refuses_a_folder_that_is_not_the_gallerys(tmp_path):
     (tmp_path / "hydrostatic_tank" / "mine.txt").write_text("x")
     with pytest.raises(gallery.GalleryError, match="not a gallery folder"):
         gallery.regenerate(gallery.BY_NAME["hydrostatic_tank"], tmp_path, quick=True, runs=tmp_path / "runs")
+    manual = dataclasses.replace(gallery.BY_NAME["dam_break"], regenerate=None)
     with pytest.raises(gallery.GalleryError, match="not automated yet; run `sphvof compare dam_break`"):
-        gallery.regenerate(gallery.BY_NAME["dam_break"], tmp_path)
+        gallery.regenerate(manual, tmp_path)
     assert (tmp_path / "hydrostatic_tank" / "mine.txt").is_file()
+
+
+def test_every_case_is_regenerated():
+    assert all(c.automated for c in gallery.CASES), [c.name for c in gallery.CASES if not c.automated]
+
+
+def test_malformed_case_arguments_are_refused(tmp_path):
+    text = (DOCS / "gallery" / "cases.toml").read_text()
+    for bad, why in [('quick_args = { levels = 3, options = false }', None),
+                     ('quick_args = { level = 3 }', r"case\[5\]\.quick_args\.level: not an argument of cost_study; "
+                                                    r"allowed: levels, options"),
+                     ('quick_args = { levels = 3, overrides = [] }', r"quick_args\.overrides: not an argument"),
+                     ('quick_args = 3', r"quick_args: 3; allowed: a table")]:
+        path = tmp_path / "cases.toml"
+        path.write_text(text.replace('quick_args = { levels = 3, options = false }', bad))
+        if why is None:
+            assert [c.name for c in gallery.read_cases(path)] == [c.name for c in gallery.CASES]
+        else:
+            with pytest.raises(gallery.GalleryError, match=why):
+                gallery.read_cases(path)
+    path.write_text(text.replace('quick = ["numerics.dx=0.01", "numerics.end_time=1.0"]', 'quick = ["dx"]'))
+    with pytest.raises(gallery.GalleryError, match=r"case\[1\]\.quick: \['dx'\]; allowed: a list of KEY=VALUE"):
+        gallery.read_cases(path)
+
+
+def test_quick_regeneration_of_the_papers_fig1(tmp_path):
+    """A regenerated case made by a docs example (docs/examples/repulsive_force_fig1.py): its
+    figure, the force table of both exponent pairs, and the page that shows them."""
+    case = gallery.BY_NAME["paper_fig1"]
+    data = gallery.regenerate(case, tmp_path, quick=True)
+    assert data["quick"] and data["command"] == "sphvof docs --gallery paper_fig1 --quick"
+    assert [f["file"] for f in data["figures"]] == ["repulsive_force.png"]
+    rows = {r[0]: r[1:] for r in data["tables"][0]["rows"]}
+    assert rows["0.6"] == ["4.938", "451.7"]            # D [(1/0.6)^n1 - (1/0.6)^n2]
+    assert rows["1"] == ["0", "0"] and rows["1.1"] == ["0", "0"]     # nothing from r0 on
+    text = gallery.page(case, tmp_path)
+    assert "```{figure} paper_fig1/repulsive_force.png" in text and "| 0.6 | 4.938 | 451.7 |" in text
 
 
 def test_quick_regeneration_of_the_hydrostatic_tank(tmp_path):
@@ -322,7 +360,11 @@ def test_docs_command_refusals(tmp_path, capsys):
     from sphvof.cli import main
     assert main(["docs", "--quick"]) == 2
     assert "allowed: --quick with --gallery" in capsys.readouterr().err
-    assert main(["docs", "--gallery", "dam_break"]) == 2
+    manual = dataclasses.replace(gallery.BY_NAME["dam_break"], regenerate=None)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(gallery.BY_NAME, "dam_break", manual)
+        mp.setattr(gallery, "CASES", tuple(manual if c.name == "dam_break" else c for c in gallery.CASES))
+        assert main(["docs", "--gallery", "dam_break"]) == 2
     assert "not automated yet (run `sphvof compare dam_break`)" in capsys.readouterr().err
     assert main(["docs", "--gallery", "nonsense"]) == 2
     assert "allowed: dam_break, hydrostatic_tank" in capsys.readouterr().err

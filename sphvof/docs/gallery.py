@@ -16,12 +16,15 @@ title, command, the scene it runs and how it is regenerated. A case with a ``reg
 function (one of :data:`REGENERATE`) is rebuilt by ``sphvof docs --gallery``: the function runs
 what is missing in the run cache that ``sphvof compare`` and the studies share
 (``compare.runs``: keyed by the scene's hash and the solver sources' digest), reads the runs and
-writes the data folder. :func:`water_at_rest` is the pattern for the others.
+writes the data folder. :func:`water_at_rest` is the smallest; the others
+(:mod:`sphvof.docs.validation`) draw on the code of the command each page names (``sphvof
+compare``, the docs examples, ``sphvof study``) rather than a copy of it. A case's ``set`` and
+``quick`` overrides and its ``args`` and ``quick_args`` are bound to its function by
+:func:`_bind`, which refuses an argument the function does not take.
 """
 from __future__ import annotations
 
 import datetime
-import functools
 import json
 import math
 import os
@@ -47,7 +50,7 @@ class Case:
     compares: str              # what is validated against what (one or two sentences)
     command: str               # what produces this case's figures and numbers today
     holds: tuple[str, ...]     # the figures and tables the page is to hold
-    regenerate: Optional[Callable] = None   # (folder, quick, runs, say) -> numbers dict
+    regenerate: Optional[Callable] = None   # (folder, quick, runs, say) -> numbers dict (_bind)
 
     @property
     def automated(self) -> bool:
@@ -74,22 +77,31 @@ def cached_sph(scene, root: Path, say=print) -> Path:
 
 
 def run_record(label: str, command: str, run: Path) -> dict:
-    """What the gallery states about one run: its command, code version, date and cost."""
-    meta = json.loads((run / "meta.json").read_text())
+    """What the gallery states about one run: its command, code version, date and cost, from
+    the run's ``meta.json`` (SPH: ``wall_seconds``; VOF: ``wall_time_s``) and, for a run of the
+    run cache, its entry's ``record.json`` (the only record of a VOF run that failed)."""
+    from compare.runs import read_record
+    run = Path(run)
+    meta = json.loads((run / "meta.json").read_text()) if (run / "meta.json").is_file() else {}
+    rec = read_record(run.parent) or {}
     created = ""
     marker = run / ".sphvof-run"
     if marker.is_file():
         created = json.loads(marker.read_text()).get("created", "")
-    return {"label": label, "command": command, "code_version": meta.get("code_version", ""),
-            "date": created[:10], "status": meta.get("status", ""),
-            "wall_seconds": round(float(meta.get("wall_seconds", 0.0)), 1)}
+    created = created or rec.get("created", "")
+    wall = meta.get("wall_seconds", meta.get("wall_time_s", rec.get("run_wall_s")))
+    return {"label": label, "command": command,
+            "code_version": meta.get("code_version", rec.get("code_version", "")),
+            "date": created[:10], "status": meta.get("status", rec.get("status", "ok" if meta else "")),
+            "wall_seconds": round(float(wall), 1) if wall is not None else 0.0}
 
 
-def water_at_rest(folder: Path, scene_name: str, quick_set=(), quick: bool = False,
+def water_at_rest(folder: Path, scene_name: str, overrides=(), quick: bool = False,
                   runs: Path | None = None, say=print) -> dict:
     """Water at rest in a closed tank (``scene_name``: its first probe near the bottom): the
     bottom pressure against rho0 g (H - y), the pressure profile at the end, the largest speed
-    against sqrt(g H), the mass balance; ``quick``: with the overrides ``quick_set``."""
+    against sqrt(g H), the mass balance; ``overrides``: the case's ``--set`` overrides (with
+    ``quick``, its coarse ones too)."""
     from compare.runs import CACHE
     import csv
 
@@ -100,7 +112,7 @@ def water_at_rest(folder: Path, scene_name: str, quick_set=(), quick: bool = Fal
     import numpy as np
 
     from scenes import load_scene
-    overrides = list(quick_set) if quick else []
+    overrides = list(overrides)
     scene = load_scene(scene_name, overrides=overrides)
     run = cached_sph(scene, Path(runs) if runs is not None else CACHE, say)
     meta = json.loads((run / "meta.json").read_text())
@@ -189,8 +201,49 @@ def water_at_rest(folder: Path, scene_name: str, quick_set=(), quick: bool = Fal
 # ----------------------------------------------------------------------------------------------
 # the registry: docs/gallery/cases.toml
 # ----------------------------------------------------------------------------------------------
-REGENERATE: dict[str, Callable] = {"water_at_rest": water_at_rest}
-CASE_KEYS = ("name", "title", "compares", "command", "holds", "regenerate", "scene", "quick")
+from .validation import (comparison_dam_break, comparison_sluice, cost_study,  # noqa: E402
+                         repulsive_force, replenishment_table, stability_study)
+
+REGENERATE: dict[str, Callable] = {
+    "water_at_rest": water_at_rest, "comparison_dam_break": comparison_dam_break,
+    "comparison_sluice": comparison_sluice, "repulsive_force": repulsive_force,
+    "replenishment_table": replenishment_table, "cost_study": cost_study,
+    "stability_study": stability_study}
+CASE_KEYS = ("name", "title", "compares", "command", "holds", "regenerate", "scene", "set", "quick",
+             "args", "quick_args")
+BOUND = ("folder", "scene_name", "overrides", "quick", "runs", "say")   # passed by regenerate()
+
+
+def _bind(where: str, fn: Callable, c: dict) -> Callable:
+    """``fn`` with the case's scene, overrides and arguments: (folder, quick, runs, say) -> numbers.
+    ``set``: the overrides of every regeneration; ``quick``: those --quick adds after them;
+    ``args``: keyword arguments of ``fn``; ``quick_args``: those --quick changes."""
+    import inspect
+    params = inspect.signature(fn).parameters
+    for key in ("set", "quick"):
+        v = c.get(key, [])
+        if not isinstance(v, list) or not all(isinstance(o, str) and "=" in o for o in v):
+            raise GalleryError(f"{where}.{key}: {v!r}; allowed: a list of KEY=VALUE overrides")
+    for key in ("args", "quick_args"):
+        v = c.get(key, {})
+        if not isinstance(v, dict):
+            raise GalleryError(f"{where}.{key}: {v!r}; allowed: a table of keyword arguments")
+        bad = sorted(k for k in v if k not in params or k in BOUND)
+        if bad:
+            allowed = [k for k in params if k not in BOUND]
+            raise GalleryError(f"{where}.{key}.{bad[0]}: not an argument of {fn.__name__}; allowed: "
+                               f"{', '.join(allowed) or 'none'}")
+    if "scene_name" in params and params["scene_name"].default is inspect.Parameter.empty \
+            and not isinstance(c.get("scene"), str):
+        raise GalleryError(f"{where}.scene: missing; allowed: the scene the case runs")
+    full, quick_set = tuple(c.get("set", ())), tuple(c.get("quick", ()))
+    args, quick_args = dict(c.get("args", {})), dict(c.get("quick_args", {}))
+
+    def run(folder, quick: bool = False, runs=None, say=print):
+        kw = {**args, **(quick_args if quick else {})}
+        return fn(folder, scene_name=c.get("scene"), overrides=full + (quick_set if quick else ()),
+                  quick=quick, runs=runs, say=say, **kw)
+    return run
 
 
 def read_cases(path: Path = CASES_FILE) -> tuple[Case, ...]:
@@ -213,10 +266,7 @@ def read_cases(path: Path = CASES_FILE) -> tuple[Case, ...]:
         if "regenerate" in c:
             if c["regenerate"] not in REGENERATE:
                 raise GalleryError(f"{where}.regenerate: {c['regenerate']!r}; allowed: {', '.join(REGENERATE)}")
-            if not isinstance(c.get("scene"), str):
-                raise GalleryError(f"{where}.scene: missing; allowed: the scene the case runs")
-            regen = functools.partial(REGENERATE[c["regenerate"]], scene_name=c["scene"],
-                                      quick_set=tuple(c.get("quick", ())))
+            regen = _bind(where, REGENERATE[c["regenerate"]], c)
         out.append(Case(c["name"], c["title"], c["compares"], c["command"], tuple(c.get("holds", ())), regen))
     return tuple(out)
 
