@@ -30,7 +30,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--times", default=None, metavar="T1,T2,...",
                    help="snapshot and free-surface times [s] (default: the scene's report.compare.times, "
                         "else 4 evenly to end_time)")
-    p.add_argument("--np", type=int, default=1, help="VOF MPI processes (default 1)")
+    p.add_argument("--np", type=int, default=None,
+                   help="VOF MPI processes (default: the cores not busy now; when both solvers must "
+                        "run, half of them, SPH running at the same time on the rest)")
     p.add_argument("--cache", "--runs", dest="runs", default=str(CACHE),
                    help=f"the run cache, shared with the studies and the gallery (default {CACHE})")
     p.add_argument("--out", default=None, help="report folder (default runs/SCENE[_PRESET]/compare/report)")
@@ -60,7 +62,7 @@ def _sph_child(scene, root: Path, force: bool, threads: int, quiet: bool) -> Non
         raise SystemExit(getattr(err, "exit_code", 143)) from None
 
 
-def ensure_both(scene, cell: float, root: Path, np: int, say, force: bool, quiet: bool = False):
+def ensure_both(scene, cell: float, root: Path, np: int | None, say, force: bool, quiet: bool = False):
     """(SPH run, VOF run, SPH ran now?, VOF ran now?). When both must run and the machine has cores
     beside VOF's ``np`` processes, SPH runs at the same time in a child process on the cores VOF
     leaves (numba's threads do not share cores well: a thread that waits for a busy core stalls
@@ -70,10 +72,15 @@ def ensure_both(scene, cell: float, root: Path, np: int, say, force: bool, quiet
     import multiprocessing
     import os
 
+    from foam_cases.runner import free_cores
+
     from . import runs
-    spare = (os.cpu_count() or 1) - np
     both = not runs.complete(runs.entry(root, scene, "sph", scene.numerics.dx)) \
         and not runs.complete(runs.entry(root, scene, "foam", cell))
+    if np is None:
+        # VOF alone takes the free cores; beside an SPH run, half of them
+        np = max(1, free_cores() // 2) if both else free_cores()
+    spare = (os.cpu_count() or 1) - np
     if both and spare >= 1:
         say(f"running SPH ({spare} thread{'s' if spare > 1 else ''}) and interFoam ({np} process"
             f"{'es' if np > 1 else ''}) at the same time")

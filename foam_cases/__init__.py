@@ -14,9 +14,10 @@ from .runner import run_case
 from .selfcheck import doctor
 
 
-def run_scene(scene, out, cell: float | None = None, np: int = 1, quiet: bool = False,
+def run_scene(scene, out, cell: float | None = None, np: int | None = None, quiet: bool = False,
               force: bool = False) -> dict:
-    """Write the case of ``scene`` to ``out`` and run it (``sphvof run SCENE --solver foam``)."""
+    """Write the case of ``scene`` to ``out`` and run it (``sphvof run SCENE --solver foam``);
+    ``np`` None: the free cores (:func:`foam_cases.runner.free_cores`)."""
     return run_case(write_case(scene, out, cell, force=force), np=np, quiet=quiet)
 
 

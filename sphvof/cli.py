@@ -217,7 +217,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default runs/SCENE[_PRESET]/SOLVER)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--cell", type=float, default=None, help="VOF cell size [m] (default from the scene's dx)")
-    p.add_argument("--np", type=int, default=1, help="VOF MPI processes (default 1: serial)")
+    p.add_argument("--np", type=int, default=None,
+                   help="VOF MPI processes (default: the cores not busy now, at least 1; 1 runs serial)")
     p.add_argument("--resume", action="store_true",
                    help="SPH: continue a killed run from its last checkpoint (numerics.checkpoint_interval)")
     p.set_defaults(func=cmd_run)
@@ -241,7 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_args(p)
     p.add_argument("--cell", type=float, default=None, help="cell size [m] (SCENE only)")
     p.add_argument("--out", default=None, help="case folder (SCENE only)")
-    p.add_argument("--np", type=int, default=1, help="MPI processes")
+    p.add_argument("--np", type=int, default=None,
+                   help="MPI processes (default: the cores not busy now, at least 1; 1 runs serial)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_foam_run)
 
