@@ -241,7 +241,7 @@ def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .report import water_box
+    from .report import _marker_size, water_box
     out.mkdir(parents=True, exist_ok=True)
     times = [t for t in times if min(abs(t - s) for s in run.times) < 1e-6]
     if not times:
@@ -254,10 +254,13 @@ def field_figures(run, out: Path, times=PAPER_FIELD_TIMES) -> list[Path]:
                                   ("pressure", "gauge pressure [kPa]", "coolwarm", (-20, 160))):
         fig, axes = plt.subplots(len(times), 1, figsize=(12, len(times) * (10.3 * aspect + 0.35) + 0.7),
                                  sharex=True, squeeze=False, layout="constrained")
+        for ax in axes[:, 0]:
+            ax.set(xlim=box[:2], ylim=box[2:], aspect="equal")
+        size = _marker_size(fig, axes[0, 0], box, _spacing(run))
         for ax, t in zip(axes[:, 0], times):
             x, y, u, v, p = _fluid_points(run, t)
             val = np.hypot(u, v) if qty == "speed" else p / 1e3
-            sc = ax.scatter(x, y, c=val, s=1.2 * (_spacing(run) / 0.25) ** 2, marker="s", cmap=cmap,
+            sc = ax.scatter(x, y, c=val, s=size, marker="s", cmap=cmap,
                             vmin=lim[0], vmax=lim[1],
                             linewidths=0, rasterized=True)
             _walls(ax, scene)

@@ -42,6 +42,20 @@ def _table(title: str, header, rows) -> dict:
             "rows": [[str(v) for v in r] for r in rows]}
 
 
+FIGURE_BYTES = 250_000      # a committed figure stays below this (tests/test_docs.py: 300 kB)
+
+
+def copy_figure(src: Path, dst: Path) -> None:
+    """Copy a PNG into a gallery folder; one larger than :data:`FIGURE_BYTES` (a dense field at
+    full resolution) is stored with a 256-colour palette instead, which keeps the figure and
+    divides its size by two to four."""
+    shutil.copy2(src, dst)
+    if Path(dst).stat().st_size > FIGURE_BYTES:
+        from PIL import Image
+        with Image.open(src) as im:
+            im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(dst, optimize=True)
+
+
 def _example(name: str):
     """A script of docs/examples imported as a module (its ``main`` is not run)."""
     path = EXAMPLES / f"{name}.py"
@@ -78,7 +92,7 @@ def _compare(folder: Path, scene_name: str, overrides, quick: bool, runs, say, k
         kept = keep(sorted(p.name for p in figures.glob("*.png")))
         folder.mkdir(parents=True, exist_ok=True)
         for name in kept:
-            shutil.copy2(figures / name, folder / name)
+            copy_figure(figures / name, folder / name)
     records = [run_record("SPH", command, Path(sph)), run_record("VOF", command, Path(foam))]
     return {"scene": scene, "cell": cell, "summary": summary, "runs": records, "figures": kept}
 
@@ -255,7 +269,7 @@ def cost_study(folder: Path, scene_name: str, overrides=(), quick: bool = False,
     with tempfile.TemporaryDirectory(prefix="sphvof-gallery-") as work:
         s = run_cost(plan, scene, Path(work) / "study", _root(runs), quiet=True)
         folder.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(Path(work) / "study" / "pareto.png", folder / "pareto.png")
+        copy_figure(Path(work) / "study" / "pareto.png", folder / "pareto.png")
 
     def table(title, rows, cols):
         return _table(title, [c[1] for c in cols], [[fmt(r.get(c[0]), c[2]) for c in cols] for r in rows])
@@ -290,7 +304,7 @@ def stability_study(folder: Path, scene_name: str | None = None, overrides=(), q
         folder.mkdir(parents=True, exist_ok=True)
         files = [n for n in ("stability_series.png", "wall_exponents.png") if (Path(work) / "suite" / n).is_file()]
         for n in files:
-            shutil.copy2(Path(work) / "suite" / n, folder / n)
+            copy_figure(Path(work) / "suite" / n, folder / n)
     captions = {"stability_series.png": "Left: the hydrostatic tank's total energy (kinetic, potential and "
                                         "elastic) against time, over M g H, with its bound. Right: the 99th "
                                         "percentile of |rho/rho0 - 1| of every SPH case.",
