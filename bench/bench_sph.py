@@ -10,7 +10,8 @@ process with a cold and a warm loop cache.
 ``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's
 in alternating fresh processes of the same bench run, and prints their ratios: every speed claim
 is a same-run ratio. ``--stages`` times each compiled stage of a step (neighbour sort, equation
-of state, forces, update, guards) on this tree. ``--memory DX`` builds the scene at that dx and
+of state, forces, update, guards) on this tree, and the force loop's traversal floor: the same
+loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`). ``--memory DX`` builds the scene at that dx and
 reports the particles, the bytes per particle of the state and the process's peak memory.
 
 The defaults (scene, sizes, effect-cost dx) are in bench/bench_sph.toml. Compile time is excluded
@@ -120,6 +121,77 @@ def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, t
     return rows
 
 
+_FLOOR = None
+
+
+def traversal_floor():
+    """The force loop's structure with the physics taken out: the same half stencil, chunks,
+    kernel value and gradient, scatter into the chunk accumulators and final pass, but one
+    multiply-add per side for the pair terms (m_j F_ij x_ij). What a force pass costs before
+    any effect's arithmetic: the floor of this loop design on this machine."""
+    global _FLOOR
+    if _FLOOR is None:
+        from numba import njit, prange
+
+        from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, W_NORM
+        from sph.kernels import wendland_c2_fq, wendland_c2_w
+        from sph.neighbours import R, stencil
+
+        @njit(parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+        def floor(s, cell, cell_start, grid, w, prm):
+            acc = w.acc
+            kind = s.kind
+            x = s.x
+            y = s.y
+            m = s.m
+            ax = w.ax
+            n = kind.size
+            n_chunks = acc.shape[0]
+            ncx = grid.ncx
+            ncy = grid.ncy
+            spans = np.empty((n_chunks, 2), np.int64)
+            for c in prange(n_chunks):
+                lo = c * n // n_chunks
+                hi = (c + 1) * n // n_chunks
+                reach = lo
+                if hi > lo:
+                    reach = min(max(cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx], hi), n)
+                spans[c, 0] = lo
+                spans[c, 1] = reach
+                a_c = acc[c, 0]
+                a_c[lo:reach] = 0.0
+                for i in range(lo, hi):
+                    if kind[i] == GONE:
+                        continue
+                    ci = cell[i]
+                    cyi = ci // ncx
+                    cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * ncx, cyi, grid)
+                    sa = 0.0
+                    for cy in range(cyi, cy_hi):
+                        row = cy * ncx
+                        j0 = i + 1 if cy == cyi else cell_start[row + cx_lo]
+                        for j in range(j0, cell_start[row + cx_hi + 1]):
+                            x_ij = x[i] - x[j]
+                            y_ij = y[i] - y[j]
+                            r2 = x_ij * x_ij + y_ij * y_ij
+                            if r2 >= prm[SUPPORT2]:
+                                continue
+                            q = np.sqrt(r2) * prm[INV_H]
+                            f = prm[F_NORM] * wendland_c2_fq(q) + 0.0 * prm[W_NORM] * wendland_c2_w(q)
+                            sa += m[j] * f * x_ij
+                            if kind[j] == FLUID:
+                                a_c[j] -= m[i] * f * x_ij
+                    a_c[i] += sa
+            for i in prange(n):
+                t = 0.0
+                for c in range(n_chunks):
+                    if spans[c, 0] <= i < spans[c, 1]:
+                        t += acc[c, 0, i]
+                ax[i] = t
+        _FLOOR = floor
+    return _FLOOR
+
+
 def stages(scene, repeats: int = 30) -> dict:
     """Milliseconds per call of each compiled stage of a Verlet step, on this tree."""
     from sph.integrators import verlet_update
@@ -141,6 +213,8 @@ def stages(scene, repeats: int = 30) -> dict:
         "equation of state": lambda: mod.eos_loop(sim.state.rho, w.p, prm),
         "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w.p), sim.state.cell,
                                                                    w.cell_start, sim.grid, w, prm),
+        "  of which the traversal floor (no pair physics)": lambda: traversal_floor()(
+            fields(sim.state, w.p), sim.state.cell, w.cell_start, sim.grid, w, prm),
         "update (Verlet)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
         "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
     }
@@ -151,7 +225,7 @@ def stages(scene, repeats: int = 30) -> dict:
         for _ in range(repeats):
             fn()
         out[name] = (time.perf_counter() - t0) / repeats * 1e3
-    total = sum(out.values())
+    total = sum(v for k, v in out.items() if not k.startswith(" "))
     print(f"stages at N = {sim.x.size} ({numba.get_num_threads()} threads), ms per call:")
     for name, ms in out.items():
         print(f"  {name:<48} {ms:8.3f} ms  {ms / total:6.1%}")
