@@ -83,8 +83,8 @@ def _compare(folder: Path, scene_name: str, overrides, quick: bool, runs, say, k
     if quick:      # one after the other: a coarse pair is too small to gain from running both at once
         sph, _ = cache.ensure_sph(scene, root, say=say, made_by=MADE_BY)
         foam, _ = cache.ensure_foam(scene, cell, root, np=1, say=say, made_by=MADE_BY)
-    else:          # as sphvof compare: both at once where both must run
-        sph, foam, *_ = ensure_both(scene, cell, root, np=1, say=say, force=False)
+    else:          # as sphvof compare: both at once where both must run, VOF on the free cores
+        sph, foam, *_ = ensure_both(scene, cell, root, np=None, say=say, force=False)
     command = " ".join(["sphvof compare", scene_name] + _sets(overrides))
     with tempfile.TemporaryDirectory(prefix="sphvof-gallery-") as work:
         summary = build(sph, foam, Path(work) / "report", say=lambda s: None, scene=scene)
