@@ -183,27 +183,52 @@ def _plt():
     return plt
 
 
-def water_box(frames, scene, margin: float = 0.06) -> tuple[float, float, float, float]:
-    """(x0, x1, y0, y1) [m] of the water in ``frames`` (SPH fluid particles, VOF cells with
-    alpha.water >= 0.05) with a margin of ``margin`` of its extent on each axis, clipped to the domain:
-    the view of the snapshots, so that they show the water rather than the air above it."""
+WATER_BOX_SHARE = 0.999     # of each frame's water volume inside the view of the snapshots
+
+
+def _weighted_range(v, w, share: float) -> tuple[float, float]:
+    """The narrowest [lo, hi] of values ``v`` with weights ``w`` that leaves out at most
+    (1 - share) / 2 of the weight on each side."""
+    order = np.argsort(v)
+    v, c = v[order], np.cumsum(w[order])
+    cut = 0.5 * (1.0 - share) * c[-1]
+    lo = v[min(np.searchsorted(c, cut, side="right"), v.size - 1)]
+    hi = v[min(np.searchsorted(c, c[-1] - cut, side="left"), v.size - 1)]
+    return float(lo), float(hi)
+
+
+def water_box(frames, scene, margin: float = 0.06, share: float = WATER_BOX_SHARE) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) [m]: the view of the snapshots, the union over ``frames`` of the box that
+    holds ``share`` of each frame's water volume (SPH fluid particles by volume m/rho, VOF cells
+    by alpha.water x area where alpha >= 0.05), with a margin of ``margin`` of its extent on each
+    axis, clipped to the domain. By volume, so that the thin spray a splash throws up the walls
+    (VOF cells of alpha ~ 0.1 up to the top of the dam break's 1.6 m tank) does not set the
+    view: it shows the water rather than the air above it."""
     (dx0, dy0), (dx1, dy1) = scene.geometry.domain.lower, scene.geometry.domain.upper
-    xs, ys = [], []
+    boxes = []
     for fr in frames:
         if hasattr(fr, "alpha"):
             wet = fr.alpha >= 0.05
-            xs += [fr.C[wet, 0] - fr.hx[wet] / 2, fr.C[wet, 0] + fr.hx[wet] / 2]
-            ys += [fr.C[wet, 1] - fr.hy[wet] / 2, fr.C[wet, 1] + fr.hy[wet] / 2]
+            x, y = fr.C[wet, 0], fr.C[wet, 1]
+            w = fr.alpha[wet] * fr.hx[wet] * fr.hy[wet]
+            half_x, half_y = fr.hx[wet] / 2, fr.hy[wet] / 2
         else:
-            xs.append(fr.x[fr.fluid])
-            ys.append(fr.y[fr.fluid])
-    x, y = np.concatenate(xs) if xs else np.array([]), np.concatenate(ys) if ys else np.array([])
-    ok = np.isfinite(x) & np.isfinite(y)
-    if not ok.any():
+            x, y = fr.x[fr.fluid], fr.y[fr.fluid]
+            w = fr.V[fr.fluid] if hasattr(fr, "V") else np.ones_like(x)
+            half_x = half_y = np.zeros_like(x)
+        ok = np.isfinite(x) & np.isfinite(y) & (w > 0)
+        if not ok.any():
+            continue
+        xl, xh = _weighted_range(x[ok], w[ok], share)
+        yl, yh = _weighted_range(y[ok], w[ok], share)
+        pad_x, pad_y = float(np.max(half_x[ok], initial=0.0)), float(np.max(half_y[ok], initial=0.0))
+        boxes.append((xl - pad_x, xh + pad_x, yl - pad_y, yh + pad_y))
+    if not boxes:
         return dx0, dx1, dy0, dy1
-    x, y = x[ok], y[ok]
-    px, py = margin * (x.max() - x.min()), margin * (y.max() - y.min())
-    return (max(dx0, x.min() - px), min(dx1, x.max() + px), max(dy0, y.min() - py), min(dy1, y.max() + py))
+    b = np.array(boxes)
+    x0, x1, y0, y1 = b[:, 0].min(), b[:, 1].max(), b[:, 2].min(), b[:, 3].max()
+    px, py = margin * (x1 - x0), margin * (y1 - y0)
+    return (max(dx0, x0 - px), min(dx1, x1 + px), max(dy0, y0 - py), min(dy1, y1 + py))
 
 
 def draw_walls(ax, scene, color="0.25", lw=1.2) -> None:
@@ -259,11 +284,16 @@ def cell_collection(fr, values, cmap, clim, wet=None):
     return pc
 
 
+SNAPSHOT_SHARE = 0.995      # of each run's water volume in a snapshot's view
+
+
 def _snapshots(a, b, times, folder: Path, scene) -> list[str]:
     """SPH particles coloured by speed | VOF alpha.water | VOF speed (where alpha >= 1/2), one
-    figure per time. The view is the box of the water over every snapshot of both runs
-    (:func:`water_box`: the same view at each time); the three panels are stacked for a wide
-    view and side by side otherwise (:func:`stacked`), each with its own colour bar.
+    figure per time. The view at each time is the box that holds 99.5 % of each run's water
+    volume then (:func:`water_box`, :data:`SNAPSHOT_SHARE`), so that the collapse early on is
+    not a strip at the bottom of a tall tank and spray does not set the view; the three panels
+    are stacked for a wide view and side by side otherwise (:func:`stacked`), each with its own
+    colour bar.
     matplotlib with its constrained layout, which keeps a colour bar's label clear of its tick
     labels and the panels of its titles, and renders without an OpenGL context."""
     plt = _plt()
@@ -275,10 +305,10 @@ def _snapshots(a, b, times, folder: Path, scene) -> list[str]:
             continue
     if not frames:
         return []
-    box = water_box([f for pair in frames.values() for f in pair], scene)
     spacing = float(a.meta["numerics"]["dx"])
     files = []
     for t, (fa, fb) in frames.items():
+        box = water_box((fa, fb), scene, share=SNAPSHOT_SHARE)
         xa, ya, spa = fa.fluid_speed()
         spb = fb.speed()
         wet = fb.alpha >= 0.5

@@ -20,6 +20,7 @@ from pathlib import Path
 from compare import runs, sluice
 from scenes import load_scene
 
+SCENE = "sluice_gate"
 LAYOUTS = ["bottom", "middle", "surface", "bottom+middle", "bottom+surface", "middle+surface", "all"]
 
 
@@ -30,7 +31,7 @@ def table(solver: str, overrides=(), root: Path = runs.CACHE, np: int = 1, say=p
     where the run cache ``root`` does not hold it."""
     rows, folders = [], []
     for layout in LAYOUTS:
-        scene = load_scene("sluice_gate", overrides=[f"geometry.baffles.0.layout={layout}", *overrides])
+        scene = load_scene(SCENE, overrides=[f"geometry.baffles.0.layout={layout}", *overrides])
         if solver == "sph":
             run, _ = runs.ensure_sph(scene, root, say=say, made_by=made_by)
         else:

@@ -201,12 +201,12 @@ def water_at_rest(folder: Path, scene_name: str, overrides=(), quick: bool = Fal
 # ----------------------------------------------------------------------------------------------
 # the registry: docs/gallery/cases.toml
 # ----------------------------------------------------------------------------------------------
-from .validation import (comparison_dam_break, comparison_sluice, cost_study,  # noqa: E402
+from .validation import (surge_comparison, gate_comparison, cost_study,  # noqa: E402
                          repulsive_force, replenishment_table, stability_study)
 
 REGENERATE: dict[str, Callable] = {
-    "water_at_rest": water_at_rest, "comparison_dam_break": comparison_dam_break,
-    "comparison_sluice": comparison_sluice, "repulsive_force": repulsive_force,
+    "water_at_rest": water_at_rest, "surge_comparison": surge_comparison,
+    "gate_comparison": gate_comparison, "repulsive_force": repulsive_force,
     "replenishment_table": replenishment_table, "cost_study": cost_study,
     "stability_study": stability_study}
 CASE_KEYS = ("name", "title", "compares", "command", "holds", "regenerate", "scene", "set", "quick",

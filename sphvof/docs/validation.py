@@ -2,7 +2,7 @@
 numbers from the code that makes them elsewhere, so a gallery figure is the figure of the
 command the page names.
 
-- :func:`comparison_dam_break`, :func:`comparison_sluice`: the runs of ``sphvof compare SCENE``
+- :func:`surge_comparison`, :func:`gate_comparison`: the runs of ``sphvof compare SCENE``
   (the run cache, ``compare.runs``) and its report (``compare.report.build``, in a temporary
   folder), of which the page keeps the figures and tables it holds;
 - :func:`repulsive_force`: ``docs/examples/repulsive_force_fig1.py`` (analytic);
@@ -110,13 +110,19 @@ def _resolution(scene, cell: float) -> str:
             f"{scene.numerics.end_time:g} s")
 
 
-def comparison_dam_break(folder: Path, scene_name: str, overrides=(), quick: bool = False,
+def surge_comparison(folder: Path, scene_name: str, overrides=(), quick: bool = False,
                          runs: Path | None = None, say=print) -> dict:
     """The dam break of ``sphvof compare``: Martin & Moyce's front (raw and delayed by
-    ``compare.dam_break.FRONT_TIME_SHIFT`` in T) and column height against both solvers, the
+    the kind module's ``FRONT_TIME_SHIFT`` in T) and column height against both solvers, the
     snapshots cropped to the water, the free-surface overlays with their score, the tables of
     deviations and discrepancies."""
-    from compare.dam_break import FRONT_TIME_SHIFT
+    import importlib
+
+    from compare.postprocess import kind_of
+    from scenes import load_scene
+    # the delay of the simulated front is the kind's (compare/<kind>.py), as in its report
+    FRONT_TIME_SHIFT = importlib.import_module(
+        f"compare.{kind_of(load_scene(scene_name, overrides=list(overrides)))}").FRONT_TIME_SHIFT
     times = []
 
     def keep(names):
@@ -149,7 +155,7 @@ def comparison_dam_break(folder: Path, scene_name: str, overrides=(), quick: boo
                       "lag); the table shows '-'."]}
 
 
-def comparison_sluice(folder: Path, scene_name: str, overrides=(), quick: bool = False,
+def gate_comparison(folder: Path, scene_name: str, overrides=(), quick: bool = False,
                       runs: Path | None = None, say=print) -> dict:
     """The sluice gate of ``sphvof compare``: the paper's views (the model, Fig. 5; speed and
     pressure at its times, Fig. 6, panels stacked; vectors, Fig. 7; section histories, Figs. 8-9)
@@ -219,9 +225,9 @@ def replenishment_table(folder: Path, scene_name: str, overrides=(), quick: bool
     from scenes import load_scene
 
     from .gallery import run_record
-    if scene_name != "sluice_gate":
-        raise ValueError(f"scene {scene_name!r}: the Table 3 example runs 'sluice_gate'; allowed: sluice_gate")
     ex = _example("sluice_table3")
+    if scene_name != ex.SCENE:
+        raise ValueError(f"scene {scene_name!r}: the Table 3 example runs {ex.SCENE!r}; allowed: {ex.SCENE}")
     root = _root(runs)
     scene = load_scene(scene_name, overrides=list(overrides))
     tables, records = {}, []
