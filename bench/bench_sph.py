@@ -239,10 +239,14 @@ def memory(scene) -> dict:
     sim = Simulation(scene)
     sim.warm_up()
     sim._advance(1e9, max_steps=3)
-    arrays = list(sim.state) + list(sim.back) + list(sim.work)[:4] + [sim.work.order]
+    w = sim.work
+    # every per-particle array: both states, the evaluation's results, the sort permutation and
+    # the force loop's chunk accumulators (one row set per thread); the cell list is apart
+    arrays = list(sim.state) + list(sim.back) + [w.p, w.ax, w.ay, w.drho, w.order, w.acc]
     per = sum(a.nbytes for a in arrays) / sim.x.size
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"memory: {sim.x.size} particles, {per:.0f} bytes per particle in the state, "
+    print(f"memory: {sim.x.size} particles ({w.acc.shape[0]} force chunks), {per:.0f} bytes per "
+          "particle in the state, "
           f"cell list {sim.work.cell_start.nbytes / 1e6:.1f} MB, peak RSS {peak:.0f} MB")
     return {"particles": int(sim.x.size), "bytes_per_particle": per, "peak_rss_mb": peak}
 
