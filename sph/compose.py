@@ -87,6 +87,39 @@ def source_digest() -> str:
     return _SOURCE_DIGEST
 
 
+UNUSED_DAYS = 14.0
+_PRUNED: set[Path] = set()
+
+
+def prune_cache(folder: Path, unused_days: float = UNUSED_DAYS) -> list[str]:
+    """Remove the generated modules of ``folder`` that no process has loaded for ``unused_days``
+    (each load touches its module) with numba's cached code of each, once per process and folder.
+    Every change to the sph sources makes new modules, so without this the cache only grows (tens
+    of MB in a day of development); by last use rather than by source digest, so that two
+    checkouts sharing the cache (``bench_sph --against``) do not evict each other."""
+    folder = Path(folder)
+    if folder in _PRUNED:
+        return []
+    _PRUNED.add(folder)
+    import time
+    old = time.time() - unused_days * 86400.0
+    removed = []
+    for py in folder.glob("sphvof_*.py"):
+        try:
+            if py.stat().st_mtime >= old:
+                continue
+            py.unlink()
+        except OSError:
+            continue        # another process pruned it, or it is in use and being rewritten
+        removed.append(py.stem)
+        for cached in (folder / "__pycache__").glob(f"{py.stem}.*"):
+            try:
+                cached.unlink()
+            except OSError:
+                pass
+    return removed
+
+
 def load_generated(prefix: str, source: str):
     """Write ``source`` as ``<cache>/<prefix>_<digest>.py`` (once: through a rename, so that two
     processes never see half a file) and import it."""
@@ -98,11 +131,15 @@ def load_generated(prefix: str, source: str):
     name = f"{prefix}_{digest}"
     if name in sys.modules:
         return sys.modules[name]
-    path = cache_dir() / f"{name}.py"
+    folder = cache_dir()
+    prune_cache(folder)
+    path = folder / f"{name}.py"
     if not path.exists() or path.read_text() != source:
         tmp = path.with_name(f".{name}.{os.getpid()}.tmp")
         tmp.write_text(source)
         os.replace(tmp, path)
+    else:
+        os.utime(path)      # in use: the pruning keeps it
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module

@@ -242,3 +242,25 @@ def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
             err = np.abs(got - want).max(axis=0) / scale
             assert (err < 1e-10).all(), (name, chunks, err, kinds)
         assert np.abs(sim.ax).max() > 0 and np.abs(sim.drho).max() > 0
+
+
+def test_the_loop_cache_drops_modules_unused_for_two_weeks(tmp_path):
+    """A module no process loaded for UNUSED_DAYS goes, with numba's files for it; a recent one
+    and its files stay, and so does anything that is not a generated module."""
+    import time
+
+    from sph import compose
+    (tmp_path / "__pycache__").mkdir()
+    for stem, age_days in (("sphvof_loops_old", 20), ("sphvof_loops_new", 1)):
+        py = tmp_path / f"{stem}.py"
+        py.write_text("")
+        for suffix in (".advance-1.py311.nbi", ".advance-1.py311.1.nbc"):
+            (tmp_path / "__pycache__" / f"{stem}{suffix}").write_text("")
+        t = time.time() - age_days * 86400
+        os.utime(py, (t, t))
+    (tmp_path / "notes.txt").write_text("")
+    assert compose.prune_cache(tmp_path) == ["sphvof_loops_old"]
+    left = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
+    assert left == ["notes.txt", "sphvof_loops_new.advance-1.py311.1.nbc",
+                    "sphvof_loops_new.advance-1.py311.nbi", "sphvof_loops_new.py"], left
+    assert compose.prune_cache(tmp_path) == []      # once per process and folder
