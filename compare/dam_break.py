@@ -245,9 +245,11 @@ def report_tables(mm: dict) -> list[tuple[str, list[str], list[list[str]]]]:
 def experiment_error(s: dict | None, scene) -> dict:
     """The cost study's error against the experiment of a ``{"t", "front", "height"}`` series:
     e_exp, the RMS of the relative deviations of the front at the tabulated T in [1, 3] and of
-    the column height at the tabulated tau <= 3, and the largest deviations of each."""
+    the column height at the tabulated tau <= 3, and the largest deviations of each; the front's
+    also with the simulated front delayed by :data:`FRONT_TIME_SHIFT` (e_exp stays raw)."""
     from .experiments import MartinMoyce
-    nan = {"e_exp": math.nan, "front_dev_max": math.nan, "height_dev_max": math.nan}
+    nan = {"e_exp": math.nan, "front_dev_max": math.nan, "front_dev_max_delayed": math.nan,
+           "height_dev_max": math.nan}
     if s is None:
         return nan
     L, g = scene.reference.length, math.hypot(*scene.fluid.g)
@@ -266,6 +268,7 @@ def experiment_error(s: dict | None, scene) -> dict:
     d = deviations(s["t"], s["front"], s["height"], L, g)
     return {"e_exp": float(np.sqrt(np.mean(np.square(devs)))) if devs else math.nan,
             "front_dev_max": d["front_max_abs_deviation_T_1_3"] or math.nan,
+            "front_dev_max_delayed": d.get("front_max_abs_deviation_T_1_3_delayed") or math.nan,
             "height_dev_max": d["height_max_abs_deviation_tau_le_3"] or math.nan}
 
 

@@ -17,7 +17,8 @@ with that line. Each part of a kind is optional (None where the kind has none):
   :class:`ReportSection` of the comparison report (``sph``/``vof``: the opened runs,
   ``series_*``: their sampled series, ``reference``: the experiment's series);
 - ``experiment_error(series, scene)``: the cost study's error against the experiment of a
-  ``{"t", "front", "height"}`` series (``e_exp``, ``front_dev_max``, ``height_dev_max``), with
+  ``{"t", "front", "height"}`` series (``e_exp``, ``front_dev_max``, ``front_dev_max_delayed``,
+  ``height_dev_max``), with
   ``experiment`` naming that error in the study's figure;
 - ``vof_report(case, scene)``: the experiment's deviations of one interFoam case (the VOF
   benchmark).

@@ -181,7 +181,8 @@ def exp_error(s: dict | None, scene) -> dict:
     docstring); NaN where the kind has no experiment or the scene lacks what it needs."""
     post = _experiment(scene)
     if post is None:
-        return {"e_exp": math.nan, "front_dev_max": math.nan, "height_dev_max": math.nan}
+        return {"e_exp": math.nan, "front_dev_max": math.nan, "front_dev_max_delayed": math.nan,
+                "height_dev_max": math.nan}
     return post.experiment_error(s, scene)
 
 
@@ -283,7 +284,9 @@ def _row(r: dict, solver: str, level, scene, s) -> dict:
 LEVEL_COLS = [("method", "method", "{}"), ("level", "level", "{}"), ("resolution_mm", "dx/cell [mm]", "{:g}"),
               ("size", "particles/cells", "{}"), ("steps", "steps", "{}"), ("wall_s", "wall [s]", "{:.1f}"),
               ("solver_s", "solver [s]", "{:.1f}"), ("peak_rss_mb", "peak RSS [MB]", "{:.0f}"),
-              ("front_dev_max", "front max dev", "{:.1%}"), ("height_dev_max", "height max dev", "{:.1%}"),
+              ("front_dev_max", "front max dev", "{:.1%}"),
+              ("front_dev_max_delayed", "front max dev, delayed", "{:.1%}"),
+              ("height_dev_max", "height max dev", "{:.1%}"),
               ("e_exp", "e_exp", "{:.3f}"), ("e_self", "e_self", "{:.3f}"), ("e_other", "e_other", "{:.3f}"),
               ("pareto", "Pareto", "{}"), ("status", "status", "{}")]
 OPTION_COLS = [("option", "option", "{}")] + [c for c in LEVEL_COLS if c[0] not in ("method", "level", "e_self")]
