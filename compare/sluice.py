@@ -24,6 +24,12 @@ Q(t) = int_0^t q dt (trapezoid) through the baffle (x = 20 m) and the gate (x = 
 ratio is the paper's replenishment efficiency lambda = Q_baffle / Q_gate (Eq. 7); and, once a run
 has reached its scene's end time beyond 12 s, the sequent depth over 12 s to that end.
 
+The load on each radial gate, from the fields: the water's force per metre of width on the skin
+plate, F = int (p_upstream - p_downstream) n ds, the pressure of each solver's own interpolation
+half a spacing off each face (:func:`gate_force`), at every field output; against the closed
+form at rest, Fx = rho0 g (H - y_lip)^2 / 2 for a level H below the plate's top
+(:func:`hydrostatic_gate_force`).
+
 The post-processing of the scenes of kind ``sluice`` (``[report] kind``, compare.postprocess): a
 scene with a radial gate and the sections x40, x61 and x65 gets these numbers and figures after
 ``sphvof run`` (which also wants x20, the baffle) and in the comparison report.
@@ -206,6 +212,125 @@ def initial_bottom_pressure(run: Path, scene) -> dict:
 # ----------------------------------------------------------------------------------------------
 # figures (matplotlib, off screen)
 # ----------------------------------------------------------------------------------------------
+# ----------------------------------------------------------------------------------------------
+# the load on the gate
+# ----------------------------------------------------------------------------------------------
+def _plate(gate, spacing: float):
+    """Points on a radial gate's skin plate about ``spacing`` apart, the unit right-hand normals of
+    its path (lip to top: they point downstream) and the arc length each point stands for [m]."""
+    wall = geo.gate_wall(gate)
+    pts, nrm = geo.sample_path(wall, spacing)
+    return pts, nrm, np.full(len(pts), geo.path_length(wall) / max(len(pts), 1))
+
+
+def gate_force(frame, gate, spacing: float, offset: float) -> dict:
+    """The water's force on a radial gate's skin plate per metre of width [N/m]: the pressure
+    sampled ``offset`` off each face (each solver's own interpolation, ``frame.points``; zero
+    where the point is not water, phi < 1/2) integrated over both faces,
+
+        F = sum_k (p_k(upstream face) - p_k(downstream face)) n_k ds_k,
+
+    n the plate's downstream normal. ``Fx`` > 0 pushes the gate downstream."""
+    pts, nrm, ds = _plate(gate, spacing)
+    out = {}
+    for face, sign in (("upstream", -1.0), ("downstream", 1.0)):
+        q = pts + sign * offset * nrm
+        v = frame.points(q[:, 0], q[:, 1])
+        p = np.where((v["phi"] >= 0.5) & np.isfinite(v["p"]), v["p"], 0.0)
+        out[face] = p
+    dp = out["upstream"] - out["downstream"]
+    return {"Fx": float(np.sum(dp * nrm[:, 0] * ds)), "Fy": float(np.sum(dp * nrm[:, 1] * ds)),
+            "Fx_upstream": float(np.sum(out["upstream"] * nrm[:, 0] * ds))}
+
+
+def hydrostatic_gate_force(scene, gate) -> dict | None:
+    """The closed form at t = 0: the water at rest upstream of the gate, level H (the top of the
+    water region its skin plate bounds, ``cut_by``), pushes the plate's upstream face downstream
+    with Fx = rho0 g int_{y_lip}^{min(H, top)} (H - y) dy [N/m] (the horizontal component of the
+    pressure on a curved face is that on its vertical projection). None without such a region."""
+    regions = [r for r in scene.geometry.water if gate.name in r.cut_by]
+    if not regions:
+        return None
+    level = max(y for r in regions for _, y in r.polygon)
+    rho_g = scene.fluid.rho0 * math.hypot(*scene.fluid.g)
+    lo, hi = gate.lip[1], min(level, gate.top)
+    if hi <= lo:
+        return {"level_m": level, "Fx": 0.0}
+    return {"level_m": level, "Fx": rho_g * ((level - lo) ** 2 - (level - hi) ** 2) / 2.0}
+
+
+def gate_loads(run, times=None) -> dict:
+    """Per radial gate: the force history at the run's field outputs (:func:`gate_force`, the
+    pressure taken half a spacing off the plate: dx for SPH, the cell for VOF) and the closed
+    form at t = 0. A VOF case writes no pressure at t = 0 (interFoam's p_rgh starts uniform), so
+    its first field is the first output after it."""
+    from .results import open_run
+    run = open_run(run)
+    scene = run.scene
+    spacing = _spacing(run)
+    times = [t for t in (run.times if times is None else times) if run.source == "SPH" or t > 0.0]
+    out = {}
+    for gate in scene.geometry.radial_gates:
+        t_s, fx, fy = [], [], []
+        for t in times:
+            f = gate_force(run.frame(t), gate, spacing / 2.0, spacing / 2.0)
+            t_s.append(float(t))
+            fx.append(f["Fx"])
+            fy.append(f["Fy"])
+        ref = hydrostatic_gate_force(scene, gate)
+        out[gate.name] = {"t": t_s, "Fx": fx, "Fy": fy,
+                          "hydrostatic_Fx_t0": None if ref is None else ref["Fx"],
+                          "level_m": None if ref is None else ref["level_m"]}
+    return out
+
+
+def gate_load_figure(loads: dict[str, dict], out: Path) -> Path | None:
+    """The horizontal force on each gate against time, per solver, with the closed form at t = 0."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    gates = sorted({g for v in loads.values() for g in v})
+    if not gates:
+        return None
+    fig, axes = plt.subplots(len(gates), 1, figsize=(8, 3.0 * len(gates)), squeeze=False, layout="constrained")
+    for ax, g in zip(axes[:, 0], gates):
+        ref = None
+        for solver, by_gate in loads.items():
+            d = by_gate.get(g)
+            if d is None:
+                continue
+            ax.plot(d["t"], np.asarray(d["Fx"]) / 1e3, marker=".", label=solver)
+            ref = d["hydrostatic_Fx_t0"] if d["hydrostatic_Fx_t0"] is not None else ref
+        if ref is not None:
+            ax.axhline(ref / 1e3, color="k", ls="--", lw=1.0, label="hydrostatic, t = 0")
+        ax.set(xlabel="t [s]", ylabel="Fx [kN/m]", title=f"gate {g!r}: horizontal force per metre of width")
+        ax.legend(fontsize=8)
+    path = Path(out) / "gate_force.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def gate_load_rows(loads: dict[str, dict], window=(3.0, 8.0)) -> list[list[str]]:
+    """Per gate and solver: the force at its first field against the closed form, and the mean
+    over the quasi-steady window."""
+    rows = []
+    for solver, by_gate in loads.items():
+        for g, d in by_gate.items():
+            t, fx = np.asarray(d["t"]), np.asarray(d["Fx"])
+            ref = d["hydrostatic_Fx_t0"]
+            first = f"{fx[0] / 1e3:.1f} (t = {t[0]:g} s)" if len(t) else "-"
+            vs = f"{fx[0] / ref - 1:+.1%}" if len(t) and ref and t[0] == 0.0 else "n/a (no field at t = 0)"
+            inw = (t >= window[0]) & (t <= window[1])
+            mean = f"{fx[inw].mean() / 1e3:.1f}" if inw.any() else "-"
+            rows.append([g, solver, "-" if ref is None else f"{ref / 1e3:.1f}", first, vs, mean])
+    return rows
+
+
+GATE_LOAD_COLUMNS = ["gate", "solver", "hydrostatic Fx at t = 0 [kN/m]", "Fx at the first field [kN/m]",
+                     "first field / hydrostatic - 1", "mean Fx, t = 3-8 s [kN/m]"]
+
+
 PAPER_FIELD_TIMES = (0.0, 0.5, 4.0, 7.5, 12.5, 20.0)
 VECTOR_TIMES = (7.5, 8.5)
 
@@ -408,6 +533,8 @@ def analyse(run, sections: dict | None = None) -> dict:
             res["bottom_pressure_t0"] = initial_bottom_pressure(run.path, scene)
         except (KeyError, IndexError):
             pass
+    if scene.geometry.radial_gates and run.times:
+        res["gate_loads"] = gate_loads(run)
     lay = res["layout"]
     if lay in PAPER_TABLE3 and "replenishment" in res:
         res["replenishment"]["paper_lambda_percent"] = PAPER_TABLE3[lay][2]
@@ -432,6 +559,8 @@ def run_report(run_path: Path, say=print) -> dict:
         field_figures(run, tmp)
         vector_figure(run, tmp)
         history_figures({run.source: sec}, tmp)
+        if "gate_loads" in res:
+            gate_load_figure({run.source: res["gate_loads"]}, tmp)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -448,6 +577,10 @@ def run_report(run_path: Path, say=print) -> dict:
         f"y1 = {s_(j['y1_m'], '.2f', dry)} m (Cc {s_(j['Cc'], '.3f')}), V1 = {s_(j['V1_ms'], '.2f')} m/s, "
         f"q = {s_(j['q_m2s'], '.2f')} m^2/s, Cd = {s_(j['Cd'], '.3f')}, Fr1 = {s_(j['Fr1'], '.2f')}, "
         f"Belanger y2 = {s_(j['y2_belanger_m'], '.2f')} m")
+    for g, d in res.get("gate_loads", {}).items():
+        if d["t"] and d["hydrostatic_Fx_t0"]:
+            say(f"gate {g!r}: Fx = {d['Fx'][0] / 1e3:.1f} kN/m at t = {d['t'][0]:g} s (hydrostatic at rest "
+                f"{d['hydrostatic_Fx_t0'] / 1e3:.1f} kN/m), {d['Fx'][-1] / 1e3:.1f} kN/m at t = {d['t'][-1]:g} s")
     r = res.get("replenishment")
     if r is None:
         v = res.get("volumes_m2", {})
@@ -474,6 +607,9 @@ def compare_runs(sph_path: Path, foam_path: Path, figures: Path, window=(3.0, 8.
     t = sa["x65"]["t"][(sa["x65"]["t"] >= window[0]) & (sa["x65"]["t"] <= window[1])]
     rel = np.abs(np.interp(t, sa["x65"]["t"], sa["x65"]["mean_u"]) / np.interp(t, sb["x65"]["t"], sb["x65"]["mean_u"]) - 1)
     paths = history_figures({"SPH": sa, "VOF": sb}, Path(figures))
+    if "gate_loads" in a and "gate_loads" in b:
+        gate_fig = gate_load_figure({"SPH": a["gate_loads"], "VOF": b["gate_loads"]}, Path(figures))
+        paths += [gate_fig] if gate_fig is not None else []
     return {"SPH": a, "VOF": b, "x65_window_s": list(window), "x65_mean_u_SPH": ua, "x65_mean_u_VOF": ub,
             "x65_relative_difference": ua / ub - 1.0, "x65_max_sample_difference": float(rel.max()) if len(rel) else math.nan,
             "x65_within_10_percent": abs(ua / ub - 1.0) <= 0.10, "figure_paths": paths}
@@ -506,6 +642,10 @@ def report_tables(sl: dict) -> list[tuple[str, list[str], list[list[str]]]]:
                for k in ("SPH", "VOF")]
         out.append(("Sluice gate: replenishment (Eq. 7)", ["solver", "through the baffle [m^2]", "through the gate [m^2]",
                                                             "lambda [%]", "paper lambda [%]"], rep))
+    if all("gate_loads" in sl[k] for k in ("SPH", "VOF")):
+        out.append(("Sluice gate: the water's force on the gate per metre of width (closed form: "
+                    "rho0 g (H - y_lip)^2 / 2 on the upstream face at rest)", GATE_LOAD_COLUMNS,
+                    gate_load_rows({k: sl[k]["gate_loads"] for k in ("SPH", "VOF")}, tuple(sl["x65_window_s"]))))
     if all("constant_head" in sl[k] for k in ("SPH", "VOF")):
         rep = [[k, f(sl[k]["constant_head"]["level_m"]), f(sl[k]["jet"]["H_m"]), f(sl[k]["constant_head"]["t_end_s"]),
                 f(sl[k]["constant_head"]["inflow_m2"]), f(sl[k]["constant_head"]["gate_outflow_m2"]),
