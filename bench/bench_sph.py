@@ -316,16 +316,22 @@ def main() -> None:
         scene = load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"])
         r = measure(scene, args.steps)
         rows.append(r)
-        print(f"dx={dx:<8g} N={r['particles']:>7d}  {r['seconds_per_step'] * 1e3:8.3f} ms/step  "
+        print(f"dx={dx:<8g} N={r['particles']:>7d} (fluid {r['fluid']:>7d})  {r['seconds_per_step'] * 1e3:8.3f} ms/step  "
               f"{r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s  "
               f"{r['force_passes_per_s']:8.1f} force passes/s", flush=True)
     if len(rows) > 1:
         N = np.array([r["particles"] for r in rows], float)
         c = np.array([r["seconds_per_step"] for r in rows])
         slope = float(np.polyfit(np.log(N), np.log(c), 1)[0])
-        print(f"cost per step ~ N^{slope:.3f}")
+        # the walls' share of the particles falls as dx does (a perimeter against an area), and a
+        # wall particle costs less than a fluid one: the exponent against the fluid particles
+        # separates that from how the code scales
+        Nf = np.array([r["fluid"] for r in rows], float)
+        slope_fluid = float(np.polyfit(np.log(Nf), np.log(c), 1)[0])
+        print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
+              f"fluid share {Nf[0] / N[0]:.0%} -> {Nf[-1] / N[-1]:.0%})")
     else:
-        slope = None
+        slope = slope_fluid = None
     # the cost of single effects: the same scene with and without one of them, in this run
     from sph.effects import build_effects
     base = load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={args.effect_dx}"])
@@ -344,7 +350,8 @@ def main() -> None:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"threads": numba.get_num_threads(), "scene": args.scene, "preset": args.preset,
-                       "start_up": start, "sizes": rows, "exponent": slope, "effect_cost_ratio": ratios},
+                       "start_up": start, "sizes": rows, "exponent": slope, "exponent_fluid": slope_fluid,
+                       "effect_cost_ratio": ratios},
                       fh, indent=2)
 
 
