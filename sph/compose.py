@@ -182,6 +182,24 @@ class _Source:
             lines.append(f"    return {terms('ax')}, {terms('ay')}, {terms('dr')}")
         self.parts.append("\n".join(lines))
 
+    def chain_both(self, name: str, calls: list[tuple[str, str | None, int]]) -> None:
+        """``name(PAIR_ARGS)`` for a fluid-fluid pair: i's terms and j's, summed over the effects;
+        each effect's shared form where it has one (``calls``: (fluid_pair, fluid_pair_both or
+        None, offset)), else its one-sided function from each end."""
+        lines = ["@njit(inline=\"always\", fastmath=FASTMATH)", f"def {name}({PAIR_ARGS}):"]
+        if not calls:
+            lines.append("    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0")
+        for k, (one, both, off) in enumerate(calls):
+            if both is not None:
+                lines.append(f"    ai{k}, bi{k}, di{k}, aj{k}, bj{k}, dj{k} = {both}({PAIR_ARGS}, {off})")
+            else:
+                lines.append(f"    ai{k}, bi{k}, di{k} = {one}({PAIR_ARGS}, {off})")
+                lines.append(f"    aj{k}, bj{k}, dj{k} = {one}(j, i, -x_ij, -y_ij, r2_ij, w_ij, f_ij, s, prm, {off})")
+        if calls:
+            terms = lambda v: " + ".join(f"{v}{k}" for k in range(len(calls)))   # noqa: E731
+            lines.append("    return " + ", ".join(terms(v) for v in ("ai", "bi", "di", "aj", "bj", "dj")))
+        self.parts.append("\n".join(lines))
+
     def text(self, doc: str) -> str:
         imports = "\n".join(f"from {mod} import {qual} as {alias}" for (mod, qual), alias in self.imports.items())
         return "\n\n\n".join([f'"""{doc}"""\n' + _PRELUDE + imports + "\n\nFASTMATH = {" + ", ".join(repr(f) for f in sorted(FASTMATH)) + "}"]
@@ -244,7 +262,8 @@ def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: 
 def force_loop(s, cell, cell_start, grid, w, prm):
     """Every pair within the kernel support once: j in the half stencil of i (after i in i's
     own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
-    gives both particles' terms: the fluid pair terms for a fluid particle, the wall pair
+    gives both particles' terms: for two fluid particles the effects' shared forms
+    (``fluid_pair_both``); otherwise the fluid pair terms for a fluid particle, the wall pair
     terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...)).
     i's terms add up in registers; j's go into the accumulator rows of i's chunk,
     ``w.acc[c]``, of which chunk c touches only the slots lo_c <= j < reach_c (its first slot
@@ -307,13 +326,22 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                     q = np.sqrt(r2) * inv_h
                     w_ij = w_norm * kernel_w(q)
                     f_ij = f_norm * kernel_fq(q)
+                    kj = kind[j]
+                    if ki == FLUID and kj == FLUID:
+                        a, b, d, aj, bj, dj = fluid_pair_both(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
+                        sax += a
+                        say += b
+                        sdr += d
+                        ax_c[j] += aj
+                        ay_c[j] += bj
+                        drho_c[j] += dj
+                        continue
                     if ki == FLUID:
                         a, b, d = fluid_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
                         sax += a
                         say += b
                         sdr += d
-{wall_i}                    kj = kind[j]
-                    if kj == FLUID:
+{wall_i}                    if kj == FLUID:
                         a, b, d = fluid_pair(j, i, -x_ij, -y_ij, r2, w_ij, f_ij, s, prm)
                         ax_c[j] += a
                         ay_c[j] += b
@@ -478,7 +506,8 @@ def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str
     variant of an effect (Monaghan with or without walls) is another loop."""
     def fns(e):
         return tuple(None if f is None else _qualified(f) for f in
-                     (e.fluid_pair, e.wall_pair, e.fluid_particle, e.fluid_sink, e.eos, e.summation))
+                     (e.fluid_pair, e.fluid_pair_both, e.wall_pair, e.fluid_particle, e.fluid_sink, e.eos,
+                      e.summation))
     return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator)
 
 
@@ -490,6 +519,7 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> 
     src.use(kern.fq, "kernel_fq")
     offsets, off = {}, N_COMMON
     calls: dict[str, list] = {"fluid_pair": [], "wall_pair": [], "fluid_particle": [], "fluid_sink": []}
+    both: list[tuple[str, str | None, int]] = []
     eos = summation = None
     for e in effects:
         offsets[e.name] = off
@@ -497,6 +527,10 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> 
             fn = getattr(e, hook)
             if fn is not None:
                 lst.append((src.use(fn, f"{hook}_{len(src.imports)}"), off))
+        if e.fluid_pair is not None:
+            shared = (src.use(e.fluid_pair_both, f"fluid_pair_both_{len(src.imports)}")
+                      if e.fluid_pair_both is not None else None)
+            both.append((calls["fluid_pair"][-1][0], shared, off))
         if e.eos is not None:
             eos = src.use(e.eos, "eos")
         if e.summation is not None:
@@ -505,6 +539,7 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> 
     if eos is None:
         raise ValueError("no effect provides the equation of state (role equation_of_state)")
     src.chain("fluid_pair", PAIR_ARGS, calls["fluid_pair"])
+    src.chain_both("fluid_pair_both", both)
     src.chain("wall_pair", PAIR_ARGS, calls["wall_pair"])
     src.chain("fluid_particle", PARTICLE_ARGS, calls["fluid_particle"])
     src.chain("sink", PARTICLE_ARGS, calls["fluid_sink"], kind="or")

@@ -186,3 +186,45 @@ def test_monaghan_between_fluid_only_skips_wall_neighbours():
     assert monaghan(*args, fluid, prm, off)[0] != 0.0
     assert monaghan_fluid(*args, wall, prm, off) == (0.0, 0.0, 0.0)
     assert monaghan(*args, wall, prm, off)[0] != 0.0
+
+
+@pytest.mark.parametrize("extra", [
+    {"monaghan_viscosity": {"alpha": 1.0, "beta": 1.0}, "fourtakas_diffusion": {}},
+    {"laminar_viscosity": {}, "molteni_colagrossi_diffusion": {}},
+])
+def test_shared_pair_forms_equal_the_one_sided_terms_from_each_end(disturbed, extra):
+    """An effect's fluid_pair_both (both particles of a fluid pair at once, shared terms computed
+    once) against its fluid_pair called from i with x_ij and from j with -x_ij, on every pair of
+    a disturbed block (random velocities and densities, so that every term is non-zero
+    somewhere): equal to round-off."""
+    from sph.state import fields
+    sim = disturbed(BASE | extra)
+    sim.evaluate()
+    s = fields(sim.state, sim.work.p)
+    prm, num = sim.prm, sim.num
+    x, y = sim.x, sim.y
+    checked = set()
+    for e in sim.effects:
+        if e.fluid_pair is None or e.fluid_pair_both is None:
+            continue
+        off = sim.compiled.offsets[e.name]
+        kernel = sim.kernel
+        biggest, worst = 0.0, 0.0
+        for i in range(0, x.size, 3):
+            for j in range(x.size):
+                x_ij, y_ij = x[i] - x[j], y[i] - y[j]
+                r2 = x_ij * x_ij + y_ij * y_ij
+                if j == i or r2 >= num.support ** 2:
+                    continue
+                q = np.sqrt(r2) / num.h
+                w = kernel.w(q) * kernel.norm2d / num.h ** 2
+                f = kernel.fq(q) * kernel.norm2d / num.h ** 4
+                both = np.array(e.fluid_pair_both(i, j, x_ij, y_ij, r2, w, f, s, prm, off))
+                one = np.array(e.fluid_pair(i, j, x_ij, y_ij, r2, w, f, s, prm, off)
+                               + e.fluid_pair(j, i, -x_ij, -y_ij, r2, w, f, s, prm, off))
+                biggest = max(biggest, np.abs(one).max())
+                worst = max(worst, np.abs(both - one).max())
+        assert biggest > 0, e.name
+        assert worst <= 1e-12 * biggest, (e.name, worst, biggest)
+        checked.add(e.name)
+    assert {"tait_eos", "continuity_density"} <= checked and len(checked) == 4, checked

@@ -28,6 +28,14 @@ with ``s`` the particle fields (:class:`sph.state.Fields`: x, y, vx, vy, rho, p,
 x_ij = x_i - x_j [m], r2_ij = |x_ij|^2 [m^2], w_ij = W(r_ij, h) [1/m^2] and f_ij = W'(r_ij)/r_ij
 [1/m^4], so grad_i W_ij = f_ij * (x_ij, y_ij). ``prm[off + SLOT]`` is the effect's slot ``SLOT``
 (``off`` a compile-time constant of the composed loop); ``prm[C0]`` etc. the common slots below.
+The force loop visits each pair once and gives both particles their terms. An effect may also
+declare ``fluid_pair_both``, the fluid pair terms of a pair of two fluid particles for both at
+once, with the terms they share computed once::
+
+    f(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off) -> (ax_i, ay_i, drho_i, ax_j, ay_j, drho_j)
+
+equal to ``fluid_pair(i, j, x_ij, ...)`` then ``fluid_pair(j, i, -x_ij, ...)`` (the tests hold
+each one to that). Without it the loop makes those two calls.
 Particle functions are ``g(i, s, prm, off) -> (ax_i, ay_i, drho_i)``, sinks ``k(i, s, prm, off)
 -> bool``, the EOS ``eos(rho_i, prm) -> p_i``. Changing a parameter's value never recompiles;
 changing the set of effects does.
@@ -109,6 +117,7 @@ class Effect:
     slot_values: Callable[[Any, Any], tuple[float, ...]] = lambda scene, num: ()
     common: Callable[[Any], dict] = lambda scene: {}   # SETTABLE name -> value
     fluid_pair: Optional[Callable] = None
+    fluid_pair_both: Optional[Callable] = None   # both particles of a fluid-fluid pair at once
     wall_pair: Optional[Callable] = None
     fluid_particle: Optional[Callable] = None
     fluid_sink: Optional[Callable] = None
@@ -124,8 +133,8 @@ class Effect:
     event_interval: Optional[Callable[[Any, Any], float]] = None   # [s]; required with on_event
 
     def compiled_functions(self) -> tuple[Callable, ...]:
-        return tuple(f for f in (self.fluid_pair, self.wall_pair, self.fluid_particle, self.fluid_sink,
-                                 self.eos, self.summation) if f is not None)
+        return tuple(f for f in (self.fluid_pair, self.fluid_pair_both, self.wall_pair, self.fluid_particle,
+                                 self.fluid_sink, self.eos, self.summation) if f is not None)
 
 
 @dataclass(frozen=True)

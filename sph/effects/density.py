@@ -44,6 +44,13 @@ def continuity(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
 
 
 @njit(cache=True, inline="always")
+def continuity_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """continuity for i and for j: v_ji . x_ji = v_ij . x_ij, so each takes the other's mass."""
+    c = f_ij * ((s.vx[i] - s.vx[j]) * x_ij + (s.vy[i] - s.vy[j]) * y_ij)
+    return 0.0, 0.0, s.m[j] * c, 0.0, 0.0, s.m[i] * c
+
+
+@njit(cache=True, inline="always")
 def summation(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     return 0.0, 0.0, s.m[j] * w_ij
 
@@ -63,7 +70,7 @@ def continuity_density(params) -> Effect:
         equation=(r"\frac{\mathrm{d}\rho_i}{\mathrm{d}t} = \sum_j m_j \,(\mathbf{v}_i - \mathbf{v}_j)"
                   r" \cdot \nabla_i W_{ij}"),
         reference="Monaghan (1992) doi:10.1146/annurev.aa.30.090192.002551",
-        role="density", fluid_pair=continuity, hydrostatic_start=True,
+        role="density", fluid_pair=continuity, fluid_pair_both=continuity_both, hydrostatic_start=True,
     )
 
 

@@ -76,6 +76,25 @@ def fourtakas(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, s.m[j], s.rho[j], prm, off)
 
 
+@njit(cache=True, inline="always")
+def molteni_colagrossi_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """molteni_colagrossi for i and for j of a fluid pair: psi_ji = -psi_ij."""
+    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i]), r2_ij, f_ij, 1.0, 1.0, prm, off)
+    return 0.0, 0.0, k * s.m[j] / s.rho[j], 0.0, 0.0, -k * s.m[i] / s.rho[i]
+
+
+@njit(cache=True, inline="always")
+def fourtakas_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """fourtakas for i and for j of a fluid pair: the hydrostatic step is odd in x_ij and the
+    pair-mean slope even, so psi_ji = -psi_ij."""
+    c0 = prm[C0]
+    r_bar = 0.5 * (s.rho[i] + s.rho[j]) / prm[RHO0]
+    slope = 1.0 + (2.0 - prm[GAMMA]) * (r_bar - 1.0)
+    rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0) * slope
+    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i] - rho_h_ji), r2_ij, f_ij, 1.0, 1.0, prm, off)
+    return 0.0, 0.0, k * s.m[j] / s.rho[j], 0.0, 0.0, -k * s.m[i] / s.rho[i]
+
+
 _COMMON = dict(role="density_diffusion", requires=("continuity_density",), slots=SLOTS)
 
 
@@ -89,7 +108,7 @@ def molteni_colagrossi_diffusion(params) -> Effect:
             "\n\n" r"\psi_{ij} = 2\,(\rho_j - \rho_i), \qquad V_j = \frac{m_j}{\rho_j}, \qquad"
             r" \eta^2 = 0.01\, h^2"),
         reference="Molteni & Colagrossi (2009) doi:10.1016/j.cpc.2008.12.004",
-        fluid_pair=molteni_colagrossi, slot_values=lambda scene, num: (params.delta,), **_COMMON,
+        fluid_pair=molteni_colagrossi, fluid_pair_both=molteni_colagrossi_both, slot_values=lambda scene, num: (params.delta,), **_COMMON,
     )
 
 
@@ -105,7 +124,7 @@ def fourtakas_diffusion(params) -> Effect:
             r" \left[1 + (2 - \gamma)\left(\frac{\bar\rho_{ij}}{\rho_0} - 1\right)\right], \qquad"
             r" \bar\rho_{ij} = \frac{\rho_i + \rho_j}{2}"),
         reference="Fourtakas et al. (2019) doi:10.1016/j.compfluid.2019.06.009",
-        fluid_pair=fourtakas, slot_values=lambda scene, num: (params.delta,), **_COMMON,
+        fluid_pair=fourtakas, fluid_pair_both=fourtakas_both, slot_values=lambda scene, num: (params.delta,), **_COMMON,
     )
 
 

@@ -50,6 +50,17 @@ def pressure_gradient(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     return c * x_ij, c * y_ij, 0.0
 
 
+@njit(cache=True, inline="always")
+def pressure_gradient_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """pressure_gradient for i and for j: the bracket is symmetric, grad_j W_ji = -grad_i W_ij."""
+    rho_i = s.rho[i]
+    rho_j = s.rho[j]
+    c = (s.p[i] / (rho_i * rho_i) + s.p[j] / (rho_j * rho_j)) * f_ij
+    ci = -s.m[j] * c
+    cj = s.m[i] * c
+    return ci * x_ij, ci * y_ij, 0.0, cj * x_ij, cj * y_ij, 0.0
+
+
 def tait_eos(params: TaitEOSParams) -> Effect:
     return Effect(
         name="tait_eos",
@@ -61,7 +72,7 @@ def tait_eos(params: TaitEOSParams) -> Effect:
             r" \nabla_i W_{ij}"),
         reference="Monaghan (1994) doi:10.1006/jcph.1994.1034; Monaghan (1992) doi:10.1146/annurev.aa.30.090192.002551",
         role="equation_of_state",
-        fluid_pair=pressure_gradient,
+        fluid_pair=pressure_gradient, fluid_pair_both=pressure_gradient_both,
         eos=tait_pressure_clamped if params.clamp_negative else tait_pressure,
         common=lambda scene: {"gamma": params.gamma},
     )

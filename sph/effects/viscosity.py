@@ -63,6 +63,22 @@ def monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
 
 
 @njit(cache=True, inline="always")
+def monaghan_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """monaghan for i and for j of a fluid pair: v_ij . x_ij and Pi_ij are symmetric."""
+    vdotx = (s.vx[i] - s.vx[j]) * x_ij + (s.vy[i] - s.vy[j]) * y_ij
+    if vdotx >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    h = prm[H]
+    phi = prm[off + PHI_FACTOR] * h
+    phi_ij = h * vdotx / (r2_ij + phi * phi)
+    c = ((-prm[off + ALPHA] * prm[C0] * phi_ij + prm[off + BETA] * phi_ij * phi_ij)
+         / (0.5 * (s.rho[i] + s.rho[j]))) * f_ij
+    ci = -s.m[j] * c
+    cj = s.m[i] * c
+    return ci * x_ij, ci * y_ij, 0.0, cj * x_ij, cj * y_ij, 0.0
+
+
+@njit(cache=True, inline="always")
 def monaghan_fluid(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     if s.kind[j] != FLUID:
         return 0.0, 0.0, 0.0
@@ -78,6 +94,19 @@ def morris(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     return c * (s.vx[i] - s.vx[j]), c * (s.vy[i] - s.vy[j]), 0.0
 
 
+@njit(cache=True, inline="always")
+def morris_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """morris for i and for j: the factor is symmetric, v_ji = -v_ij."""
+    rho_i = s.rho[i]
+    rho_j = s.rho[j]
+    c = prm[NU] * (rho_i + rho_j) / (rho_i * rho_j) * (r2_ij * f_ij) / (r2_ij + prm[ETA2])
+    du = s.vx[i] - s.vx[j]
+    dv = s.vy[i] - s.vy[j]
+    ci = s.m[j] * c
+    cj = -s.m[i] * c
+    return ci * du, ci * dv, 0.0, cj * du, cj * dv, 0.0
+
+
 def monaghan_viscosity(params: MonaghanViscosityParams) -> Effect:
     return Effect(
         name="monaghan_viscosity",
@@ -90,7 +119,7 @@ def monaghan_viscosity(params: MonaghanViscosityParams) -> Effect:
             "\n\n" r"\mathbf{a}_i = -\sum_j m_j \, \Pi_{ij} \, \nabla_i W_{ij}"),
         reference="Monaghan (1992) doi:10.1146/annurev.aa.30.090192.002551",
         slots=SLOTS,
-        fluid_pair=monaghan if params.with_walls else monaghan_fluid,
+        fluid_pair=monaghan if params.with_walls else monaghan_fluid, fluid_pair_both=monaghan_both,
         slot_values=lambda scene, num: (params.alpha, params.beta, params.phi_factor),
     )
 
@@ -104,7 +133,7 @@ def laminar_viscosity(params) -> Effect:
             r" \frac{\mathbf{x}_{ij} \cdot \nabla_i W_{ij}}{r_{ij}^2 + \eta^2} \, \mathbf{v}_{ij},"
             r" \qquad \mu = \rho \nu, \qquad \eta^2 = 0.01\, h^2"),
         reference="Morris, Fox & Zhu (1997) doi:10.1006/jcph.1997.5776",
-        fluid_pair=morris,
+        fluid_pair=morris, fluid_pair_both=morris_both,
         # explicit diffusion of momentum is stable for dt <= 0.125 h^2 / nu (Morris et al. 1997)
         dt_limits=lambda scene, h: {"viscous": 0.125 * h * h / scene.fluid.nu} if scene.fluid.nu > 0 else {},
     )

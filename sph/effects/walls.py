@@ -69,6 +69,12 @@ def liu_repulsion(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     return c * x_ij, c * y_ij, 0.0
 
 
+@njit(cache=True, inline="always")
+def liu_repulsion_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
+    """Between two fluid particles the repulsion is nothing (it acts from wall particles only)."""
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
 def _dedupe(points: list, spacing: float) -> np.ndarray:
     """Where walls meet, keep one of two particles closer than 0.4 spacing (layers are 0.5 apart)."""
     from scenes import geometry as geo
@@ -144,7 +150,7 @@ def repulsive_wall(params: RepulsiveWallParams) -> Effect:
             r"\right)^{n_1} - \left(\frac{r_0}{r_{ij}}\right)^{n_2}\right] \frac{\mathbf{x}_{ij}}"
             r"{r_{ij}^2}, \qquad r_0 = \text{r0\_factor}\; \Delta x"),
         reference="Liu, Liu & Lam (2003) doi:10.1016/S0307-904X(02)00085-9; Zhang et al. (2023) Eq. 6",
-        role="wall_model", slots=SLOTS, fluid_pair=liu_repulsion,
+        role="wall_model", slots=SLOTS, fluid_pair=liu_repulsion, fluid_pair_both=liu_repulsion_both,
         slot_values=lambda scene, num: (params.D, params.r0_factor * scene.numerics.dx,
                                         params.n1, params.n2),
         walls=WallModel(layout=_repulsive_layout(params), points=_repulsive_points(params),
