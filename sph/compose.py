@@ -212,7 +212,7 @@ from numba import njit, prange
 from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
-from sph.neighbours import R, sort_by_cell, stencil
+from sph.neighbours import R, chunk_starts, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -265,7 +265,10 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     gives both particles' terms: for two fluid particles the effects' shared forms
     (``fluid_pair_both``); otherwise the fluid pair terms for a fluid particle, the wall pair
     terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...)).
-    i's terms add up in registers; j's go into the accumulator rows of i's chunk,
+    The chunks hold equal numbers of fluid particles (:func:`chunk_starts`), which do most of
+    the work, not equal numbers of particles: walls gather in their own rows of the cell order
+    (a tall tank's side walls above the water), and an even split left one thread idle for a
+    tenth of the pass. i's terms add up in registers; j's go into the accumulator rows of i's chunk,
     ``w.acc[c]``, of which chunk c touches only the slots lo_c <= j < reach_c (its first slot
     to the end of the stencil rows above its last one), so no two threads write one slot and
     each zeroes and sums only its span. Then, per particle, the chunks' sums plus the particle
@@ -287,9 +290,10 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     ncx = grid.ncx
     ncy = grid.ncy
     spans = np.empty((n_chunks, 2), np.int64)
+    starts = chunk_starts(kind, n_chunks)
     for c in prange(n_chunks):
-        lo = c * n // n_chunks
-        hi = (c + 1) * n // n_chunks
+        lo = starts[c]
+        hi = starts[c + 1]
         reach = lo
         if hi > lo:
             reach = cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx]

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .effects.base import GONE
+from .effects.base import FLUID, GONE
 from .state import Grid, State
 
 CELLS_PER_SUPPORT = 2
@@ -129,3 +129,30 @@ def empty_state(n: int) -> State:
     f = np.empty
     return State(f(n), f(n), f(n), f(n), f(n), f(n), f(n, np.int32), f(n, np.int64), f(n, np.int64),
                  f(n), f(n), f(n))
+
+
+@njit(cache=True)
+def chunk_starts(kind, n_chunks):
+    """The first slot of each of ``n_chunks`` consecutive chunks of the cell-sorted particles, and
+    the end (n_chunks + 1 entries), such that each chunk holds an equal share of the fluid
+    particles (the force loop's work; wall and removed particles ride along)."""
+    n = kind.size
+    starts = np.empty(n_chunks + 1, np.int64)
+    n_fluid = 0
+    for i in range(n):
+        if kind[i] == FLUID:
+            n_fluid += 1
+    starts[0] = 0
+    c = 1
+    seen = 0
+    for i in range(n):
+        while c < n_chunks and seen >= c * n_fluid // n_chunks:
+            starts[c] = i
+            c += 1
+        if kind[i] == FLUID:
+            seen += 1
+    while c <= n_chunks:
+        starts[c] = n
+        c += 1
+    starts[n_chunks] = n
+    return starts

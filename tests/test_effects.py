@@ -115,6 +115,24 @@ def test_tait_eos_and_clamp():
     assert tait_pressure(990.0, prm) < 0 and tait_pressure_clamped(990.0, prm) == 0.0
 
 
+def test_tait_eos_with_an_integer_gamma_is_the_same_function():
+    """The integer-gamma variant (power by repeated squaring) against pow, gamma = 1 ... 10, over
+    rho/rho0 in [0.9, 1.1]: equal to 1e-11 of B; and the scene chooses it for gamma = 7 only."""
+    from sph.effects import base as P
+    from sph.effects import build_effects
+    from sph.effects import pressure as E
+    prm = np.zeros(32)
+    prm[P.B], prm[P.RHO0] = 1e5, 1000.0
+    for gamma in range(1, 11):
+        prm[P.GAMMA] = float(gamma)
+        for rho in np.linspace(900.0, 1100.0, 41):
+            assert abs(E.tait_pressure_integer_gamma(rho, prm) - E.tait_pressure(rho, prm)) < 1e-11 * 1e5 * 3**gamma
+            assert abs(E.tait_pressure_integer_gamma_clamped(rho, prm) - E.tait_pressure_clamped(rho, prm)) < 1e-11 * 1e5 * 3**gamma
+    eos = {g: next(e.eos for e in build_effects(scene_from_dict(block_scene(BASE | {"tait_eos": {"gamma": g}}), force=True))
+                   if e.eos is not None) for g in (7.0, 7.5)}
+    assert eos[7.0] is E.tait_pressure_integer_gamma and eos[7.5] is E.tait_pressure
+
+
 def test_repulsive_force_law_matches_equation_6():
     """a = D[(r0/r)^n1 - (r0/r)^n2] x/r^2 for r < r0, else 0 (the paper's Fig. 1 is drawn with it)."""
     from sph.effects.walls import liu_repulsion

@@ -7,6 +7,7 @@ doi:10.1006/jcph.1994.1034):
 
 with gamma = 7. ``clamp_negative`` sets p = max(p, 0), the usual fix for kernel-summation density,
 which is deficient at a free surface (a structural variant: a different function, not a flag).
+An integer gamma is another: its power is taken by repeated squaring instead of ``pow``.
 
 Pressure gradient (Monaghan 1992, ARA&A 30:543, doi:10.1146/annurev.aa.30.090192.002551), which
 conserves linear momentum pairwise:
@@ -43,6 +44,31 @@ def tait_pressure_clamped(rho_i, prm):
 
 
 @njit(cache=True, inline="always")
+def _integer_power(x, n):
+    """x^n for an integer n >= 1 by repeated squaring: a few multiplications, against a pow
+    call that costs about as much as the rest of the equation of state pass."""
+    out = 1.0
+    while n > 0:
+        if n & 1:
+            out *= x
+        x *= x
+        n >>= 1
+    return out
+
+
+@njit(cache=True, inline="always")
+def tait_pressure_integer_gamma(rho_i, prm):
+    """tait_pressure for an integer gamma (the usual 7): the same value, by multiplications."""
+    return prm[B] * (_integer_power(rho_i / prm[RHO0], int(prm[GAMMA])) - 1.0)
+
+
+@njit(cache=True, inline="always")
+def tait_pressure_integer_gamma_clamped(rho_i, prm):
+    p = prm[B] * (_integer_power(rho_i / prm[RHO0], int(prm[GAMMA])) - 1.0)
+    return p if p > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
 def pressure_gradient(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     rho_i = s.rho[i]
     rho_j = s.rho[j]
@@ -73,7 +99,10 @@ def tait_eos(params: TaitEOSParams) -> Effect:
         reference="Monaghan (1994) doi:10.1006/jcph.1994.1034; Monaghan (1992) doi:10.1146/annurev.aa.30.090192.002551",
         role="equation_of_state",
         fluid_pair=pressure_gradient, fluid_pair_both=pressure_gradient_both,
-        eos=tait_pressure_clamped if params.clamp_negative else tait_pressure,
+        # an integer gamma (a structural fact, fixed at set-up) takes its power by multiplication
+        eos=((tait_pressure_integer_gamma_clamped if params.clamp_negative else tait_pressure_integer_gamma)
+             if float(params.gamma).is_integer() else
+             (tait_pressure_clamped if params.clamp_negative else tait_pressure)),
         common=lambda scene: {"gamma": params.gamma},
     )
 
