@@ -79,29 +79,50 @@ def counting_sort(cell, cell_start, order):
 
 
 @njit(cache=True, parallel=True)
-def _gather(order, a, b):
-    for k in prange(order.size):
-        b[k] = a[order[k]]
-
-
-@njit(cache=True)
 def gather(order, a, b):
-    """b[k] = a[order[k]] for every array of the state. One parallel pass per array: numba's
-    parfors do not store reliably into arrays reached through a tuple inside ``prange``, so no
-    parallel loop here or elsewhere writes through a structure (they take arrays, or bind each
-    array to its own name first)."""
-    _gather(order, a.x, b.x)
-    _gather(order, a.y, b.y)
-    _gather(order, a.vx, b.vx)
-    _gather(order, a.vy, b.vy)
-    _gather(order, a.rho, b.rho)
-    _gather(order, a.m, b.m)
-    _gather(order, a.kind, b.kind)
-    _gather(order, a.pid, b.pid)
-    _gather(order, a.cell, b.cell)
-    _gather(order, a.vx0, b.vx0)
-    _gather(order, a.vy0, b.vy0)
-    _gather(order, a.rho0, b.rho0)
+    """b[k] = a[order[k]] for every array of the state, in one parallel pass (one launch of
+    the thread pool, not one per array). numba's parfors do not store reliably into arrays
+    reached through a tuple inside ``prange``, nor into arrays bound by tuple-unpacking, so
+    each array is bound to its own name first, one assignment each (as in every parallel
+    loop of the package)."""
+    a_x = a.x
+    a_y = a.y
+    a_vx = a.vx
+    a_vy = a.vy
+    a_rho = a.rho
+    a_m = a.m
+    a_kind = a.kind
+    a_pid = a.pid
+    a_cell = a.cell
+    a_vx0 = a.vx0
+    a_vy0 = a.vy0
+    a_rho0 = a.rho0
+    b_x = b.x
+    b_y = b.y
+    b_vx = b.vx
+    b_vy = b.vy
+    b_rho = b.rho
+    b_m = b.m
+    b_kind = b.kind
+    b_pid = b.pid
+    b_cell = b.cell
+    b_vx0 = b.vx0
+    b_vy0 = b.vy0
+    b_rho0 = b.rho0
+    for k in prange(order.size):
+        o = order[k]
+        b_x[k] = a_x[o]
+        b_y[k] = a_y[o]
+        b_vx[k] = a_vx[o]
+        b_vy[k] = a_vy[o]
+        b_rho[k] = a_rho[o]
+        b_m[k] = a_m[o]
+        b_kind[k] = a_kind[o]
+        b_pid[k] = a_pid[o]
+        b_cell[k] = a_cell[o]
+        b_vx0[k] = a_vx0[o]
+        b_vy0[k] = a_vy0[o]
+        b_rho0[k] = a_rho0[o]
 
 
 @njit(cache=True)

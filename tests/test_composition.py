@@ -264,3 +264,22 @@ def test_the_loop_cache_drops_modules_unused_for_two_weeks(tmp_path):
     assert left == ["notes.txt", "sphvof_loops_new.advance-1.py311.1.nbc",
                     "sphvof_loops_new.advance-1.py311.nbi", "sphvof_loops_new.py"], left
     assert compose.prune_cache(tmp_path) == []      # once per process and folder
+
+
+def test_the_state_gather_moves_every_array():
+    """The neighbour sort's gather (one parallel pass over all twelve arrays of the state) against
+    numpy's fancy indexing, for a random permutation, with the threads numba has."""
+    import numpy as np
+
+    from sph.neighbours import empty_state, gather
+    n = 30011
+    rng = np.random.default_rng(0)
+    a, b = empty_state(n), empty_state(n)
+    for arr in a:
+        arr[:] = rng.integers(0, 1000, n) if arr.dtype.kind == "i" else rng.normal(size=n)
+    for arr in b:
+        arr[:] = 0
+    order = rng.permutation(n).astype(np.int64)
+    gather(order, a, b)
+    for name, aa, bb in zip(a._fields, a, b):
+        assert np.array_equal(bb, aa[order]), name
