@@ -22,20 +22,23 @@ def _package_version() -> str:
 
 def code_version() -> str:
     """The package version, plus the git commit (and '.dirty' with a digest of the uncommitted
-    changes) when run from a checkout."""
+    changes, the gallery's data folders docs/gallery/*/ apart) when run from a checkout."""
     version = _package_version()
     here = Path(__file__).resolve().parent.parent
     try:
         sha = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
                              capture_output=True, text=True, timeout=5).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5).stdout.strip()
+        # the validation gallery's data folders are outputs, which a regeneration rewrites while
+        # its later runs go on: they do not make the code dirty
+        data = ":(exclude)docs/gallery/*/*"
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no",
+                                "--", ".", data], capture_output=True, text=True, timeout=5).stdout.strip()
         if sha:
             version += f"+g{sha}"
             if dirty:
                 # a digest of the uncommitted changes, so two different dirty trees never share
                 # a cache key (compare/runs.py, the studies' caches)
-                diff = subprocess.run(["git", "-C", str(here), "diff", "HEAD", "--binary"],
+                diff = subprocess.run(["git", "-C", str(here), "diff", "HEAD", "--binary", "--", ".", data],
                                       capture_output=True, timeout=10).stdout
                 version += ".dirty" + hashlib.sha1(diff).hexdigest()[:8]
     except (OSError, subprocess.SubprocessError):
