@@ -253,10 +253,8 @@ def {name}(i, s, cell, cell_start, grid, prm):
 
 
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool) -> list[str]:
-    wall_i = ("                    elif ki == WALL:\n"
-              "                        sdr += wall_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
-    wall_j = ("                    elif kj == WALL:\n"
-              "                        drho_c[j] += wall_pair(j, i, -x_ij, -y_ij, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
+    wall_one = ("                        elif ka == WALL:\n"
+                "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
     out = [f'''@njit(parallel=True, fastmath=FASTMATH, cache=True)
 def force_loop(s, cell, cell_start, grid, w, prm):
@@ -340,17 +338,35 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                         ay_c[j] += bj
                         drho_c[j] += dj
                         continue
-                    if ki == FLUID:
-                        a, b, d = fluid_pair(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
-                        sax += a
-                        say += b
-                        sdr += d
-{wall_i}                    if kj == FLUID:
-                        a, b, d = fluid_pair(j, i, -x_ij, -y_ij, r2, w_ij, f_ij, s, prm)
-                        ax_c[j] += a
-                        ay_c[j] += b
-                        drho_c[j] += d
-{wall_j}            ax_c[i] += sax
+                    # any other pair: each end's one-sided terms, from one call site per
+                    # function (each body inlined once, which halves the loop's compile time)
+                    for end in range(2):
+                        if end == 0:
+                            a_ = i
+                            b_ = j
+                            ka = ki
+                            sx = x_ij
+                            sy = y_ij
+                        else:
+                            a_ = j
+                            b_ = i
+                            ka = kj
+                            sx = -x_ij
+                            sy = -y_ij
+                        a = 0.0
+                        b = 0.0
+                        d = 0.0
+                        if ka == FLUID:
+                            a, b, d = fluid_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)
+{wall_one}                        if end == 0:
+                            sax += a
+                            say += b
+                            sdr += d
+                        else:
+                            ax_c[j] += a
+                            ay_c[j] += b
+                            drho_c[j] += d
+            ax_c[i] += sax
             ay_c[i] += say
             drho_c[i] += sdr
     for i in prange(n):
