@@ -159,9 +159,10 @@ def gate_comparison(folder: Path, scene_name: str, overrides=(), quick: bool = F
                       runs: Path | None = None, say=print) -> dict:
     """The sluice gate of ``sphvof compare``: the paper's views (the model, Fig. 5; speed and
     pressure at its times, Fig. 6, panels stacked; vectors, Fig. 7; section histories, Figs. 8-9)
-    for both solvers, and the hydraulics tables."""
+    for both solvers, the force on the gate, and the hydraulics tables."""
     order = ["model.png", "sph_speed.png", "vof_speed.png", "sph_pressure.png", "vof_pressure.png",
-             "sph_vectors.png", "vof_vectors.png", "history_x61_x65.png", "history_x85_x105.png"]
+             "sph_vectors.png", "vof_vectors.png", "history_x61_x65.png", "history_x85_x105.png",
+             "gate_force.png"]
     c = _compare(folder, scene_name, overrides, quick, runs, say,
                  lambda names: [n for n in order if n in names])
     captions = {
@@ -175,6 +176,8 @@ def gate_comparison(folder: Path, scene_name: str, overrides=(), quick: bool = F
         "history_x61_x65.png": "Section-mean velocity at x = 61 and 65 m, both solvers, the paper's values "
                                "as circles (its Fig. 8).",
         "history_x85_x105.png": "Section-mean velocity at x = 85 and 105 m (the paper's Fig. 9).",
+        "gate_force.png": "The water's horizontal force on the gate per metre of width, both solvers, and "
+                          "the closed form at rest rho0 g (H - y_lip)^2 / 2 (compare.sluice.gate_force).",
     }
     from compare.report import tables
     tabs = [_table(*t) for t in tables(c["summary"]) if t[0].startswith("Sluice gate")]
