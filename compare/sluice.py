@@ -223,20 +223,31 @@ def _plate(gate, spacing: float):
     return pts, nrm, np.full(len(pts), geo.path_length(wall) / max(len(pts), 1))
 
 
-def gate_force(frame, gate, spacing: float, offset: float) -> dict:
-    """The water's force on a radial gate's skin plate per metre of width [N/m]: the pressure
-    sampled ``offset`` off each face (each solver's own interpolation, ``frame.points``; zero
-    where the point is not water, phi < 1/2) integrated over both faces,
+GATE_PROBE_STEPS = 6     # offsets tried off each face: offset, 2 offset, ... (a solver's solid plate)
+
+
+def gate_force(frame, gate, spacing: float, offset: float, steps: int = GATE_PROBE_STEPS) -> dict:
+    """The water's force on a radial gate's skin plate per metre of width [N/m]: the pressure of
+    each solver's own interpolation (``frame.points``) off each face, integrated over both,
 
         F = sum_k (p_k(upstream face) - p_k(downstream face)) n_k ds_k,
 
-    n the plate's downstream normal. ``Fx`` > 0 pushes the gate downstream."""
+    n the plate's downstream normal; ``Fx`` > 0 pushes the gate downstream. At each point of the
+    plate the pressure is taken at the first of ``offset``, 2 ``offset``, ... ``steps`` ``offset``
+    off the face that is water (phi >= 1/2): a solver's plate has a thickness of its own (the VOF
+    mesher gives the thin plate whole cells, which have no field), so the nearest offset may lie
+    in the solid; a face point with no water within reach (air above the level) has p = 0."""
     pts, nrm, ds = _plate(gate, spacing)
     out = {}
     for face, sign in (("upstream", -1.0), ("downstream", 1.0)):
-        q = pts + sign * offset * nrm
-        v = frame.points(q[:, 0], q[:, 1])
-        p = np.where((v["phi"] >= 0.5) & np.isfinite(v["p"]), v["p"], 0.0)
+        p = np.zeros(len(pts))
+        found = np.zeros(len(pts), bool)
+        for k in range(1, steps + 1):
+            q = pts + sign * k * offset * nrm
+            v = frame.points(q[:, 0], q[:, 1])
+            wet = ~found & (v["phi"] >= 0.5) & np.isfinite(v["p"])
+            p[wet] = v["p"][wet]
+            found |= wet
         out[face] = p
     dp = out["upstream"] - out["downstream"]
     return {"Fx": float(np.sum(dp * nrm[:, 0] * ds)), "Fy": float(np.sum(dp * nrm[:, 1] * ds)),
