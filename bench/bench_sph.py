@@ -135,7 +135,7 @@ def traversal_floor():
 
         from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, W_NORM
         from sph.kernels import wendland_c2_fq, wendland_c2_w
-        from sph.neighbours import R, stencil
+        from sph.neighbours import R, chunk_starts, stencil
 
         @njit(parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
         def floor(s, cell, cell_start, grid, w, prm):
@@ -150,9 +150,10 @@ def traversal_floor():
             ncx = grid.ncx
             ncy = grid.ncy
             spans = np.empty((n_chunks, 2), np.int64)
+            starts = chunk_starts(kind, n_chunks)
             for c in prange(n_chunks):
-                lo = c * n // n_chunks
-                hi = (c + 1) * n // n_chunks
+                lo = starts[c]
+                hi = starts[c + 1]
                 reach = lo
                 if hi > lo:
                     reach = min(max(cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx], hi), n)
