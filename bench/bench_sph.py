@@ -159,7 +159,7 @@ def traversal_floor():
                     reach = min(max(cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx], hi), n)
                 spans[c, 0] = lo
                 spans[c, 1] = reach
-                a_c = acc[c, 0]
+                a_c = acc[c]
                 a_c[lo:reach] = 0.0
                 for i in range(lo, hi):
                     if kind[i] == GONE:
@@ -175,19 +175,20 @@ def traversal_floor():
                             x_ij = x[i] - x[j]
                             y_ij = y[i] - y[j]
                             r2 = x_ij * x_ij + y_ij * y_ij
-                            if r2 >= prm[SUPPORT2]:
+                            kj = kind[j]
+                            if r2 >= prm[SUPPORT2] or (kj == kind[i] and kj != FLUID):
                                 continue
                             q = np.sqrt(r2) * prm[INV_H]
                             f = prm[F_NORM] * wendland_c2_fq(q) + 0.0 * prm[W_NORM] * wendland_c2_w(q)
                             sa += m[j] * f * x_ij
-                            if kind[j] == FLUID:
-                                a_c[j] -= m[i] * f * x_ij
-                    a_c[i] += sa
+                            if kj == FLUID:
+                                a_c[j, 0] -= m[i] * f * x_ij
+                    a_c[i, 0] += sa
             for i in prange(n):
                 t = 0.0
                 for c in range(n_chunks):
                     if spans[c, 0] <= i < spans[c, 1]:
-                        t += acc[c, 0, i]
+                        t += acc[c, i, 0]
                 ax[i] = t
         _FLOOR = floor
     return _FLOOR
@@ -211,11 +212,11 @@ def stages(scene, repeats: int = 30) -> dict:
 
     calls = {
         "neighbour sort (cells, counting sort, gather)": sort,
-        "equation of state": lambda: mod.eos_loop(sim.state.rho, w.p, prm),
-        "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w.p), sim.state.cell,
+        "equation of state": lambda: mod.eos_loop(sim.state.rho, sim.state.m, w.p, w.p_rho2, w.vol, prm),
+        "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w), sim.state.cell,
                                                                    w.cell_start, sim.grid, w, prm),
         "  of which the traversal floor (no pair physics)": lambda: traversal_floor()(
-            fields(sim.state, w.p), sim.state.cell, w.cell_start, sim.grid, w, prm),
+            fields(sim.state, w), sim.state.cell, w.cell_start, sim.grid, w, prm),
         "update (Verlet)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
         "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
     }

@@ -21,7 +21,8 @@ The module holds, for that structure only:
   stencil after the particle), both particles' terms from the one kernel evaluation, the
   particles split into one chunk per thread with its own accumulators (``Work.acc``);
   ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
-  ``eos_loop``, ``sink_loop`` (only with a sink);
+  ``eos_loop`` (p, and p / rho^2 and m / rho for the pair terms), ``sink_loop`` (only with a
+  sink);
 - ``evaluate`` (neighbour sort, [summation density], equation of state, forces) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
@@ -262,7 +263,8 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
     gives both particles' terms: for two fluid particles the effects' shared forms
     (``fluid_pair_both``); otherwise the fluid pair terms for a fluid particle, the wall pair
-    terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...)).
+    terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...));
+    none for two wall or two buffer particles (the effect contract, sph.effects.base).
     The chunks hold equal numbers of fluid particles (:func:`chunk_starts`), which do most of
     the work, not equal numbers of particles: walls gather in their own rows of the cell order
     (a tall tank's side walls above the water), and an even split left one thread idle for a
@@ -298,12 +300,8 @@ def force_loop(s, cell, cell_start, grid, w, prm):
             reach = min(max(reach, hi), n)
         spans[c, 0] = lo
         spans[c, 1] = reach
-        ax_c = acc[c, 0]
-        ay_c = acc[c, 1]
-        drho_c = acc[c, 2]
-        ax_c[lo:reach] = 0.0
-        ay_c[lo:reach] = 0.0
-        drho_c[lo:reach] = 0.0
+        acc_c = acc[c]
+        acc_c[lo:reach] = 0.0
         for i in range(lo, hi):
             ki = kind[i]
             if ki == GONE:
@@ -323,20 +321,22 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                     x_ij = xi - x[j]
                     y_ij = yi - y[j]
                     r2 = x_ij * x_ij + y_ij * y_ij
-                    if r2 >= support2:
+                    kj = kind[j]
+                    # two wall particles (a fifth of the pairs in a tank) or two buffer
+                    # particles: no term for either end (effect contract, sph.effects.base)
+                    if r2 >= support2 or (kj == ki and ki != FLUID):
                         continue
                     q = np.sqrt(r2) * inv_h
                     w_ij = w_norm * kernel_w(q)
                     f_ij = f_norm * kernel_fq(q)
-                    kj = kind[j]
                     if ki == FLUID and kj == FLUID:
                         a, b, d, aj, bj, dj = fluid_pair_both(i, j, x_ij, y_ij, r2, w_ij, f_ij, s, prm)
                         sax += a
                         say += b
                         sdr += d
-                        ax_c[j] += aj
-                        ay_c[j] += bj
-                        drho_c[j] += dj
+                        acc_c[j, 0] += aj
+                        acc_c[j, 1] += bj
+                        acc_c[j, 2] += dj
                         continue
                     # any other pair: each end's one-sided terms, from one call site per
                     # function (each body inlined once, which halves the loop's compile time)
@@ -363,21 +363,21 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                             say += b
                             sdr += d
                         else:
-                            ax_c[j] += a
-                            ay_c[j] += b
-                            drho_c[j] += d
-            ax_c[i] += sax
-            ay_c[i] += say
-            drho_c[i] += sdr
+                            acc_c[j, 0] += a
+                            acc_c[j, 1] += b
+                            acc_c[j, 2] += d
+            acc_c[i, 0] += sax
+            acc_c[i, 1] += say
+            acc_c[i, 2] += sdr
     for i in prange(n):
         sx = 0.0
         sy = 0.0
         sd = 0.0
         for c in range(n_chunks):
             if spans[c, 0] <= i < spans[c, 1]:
-                sx += acc[c, 0, i]
-                sy += acc[c, 1, i]
-                sd += acc[c, 2, i]
+                sx += acc[c, i, 0]
+                sy += acc[c, i, 1]
+                sd += acc[c, i, 2]
         if kind[i] == FLUID:
             a, b, d = fluid_particle(i, s, prm)
             ax[i] = sx + a
@@ -387,9 +387,15 @@ def force_loop(s, cell, cell_start, grid, w, prm):
             ax[i] = 0.0
             ay[i] = 0.0
             drho[i] = {wall_drho}''', '''@njit(parallel=True, cache=True)
-def eos_loop(rho, p, prm):
+def eos_loop(rho, m, p, p_rho2, vol, prm):
+    """p_i from the equation of state, and the per-particle values of the pair terms."""
     for i in prange(rho.size):
-        p[i] = eos(rho[i], prm)''']
+        rho_i = rho[i]
+        p_i = eos(rho_i, prm)
+        inv_rho = 1.0 / rho_i
+        p[i] = p_i
+        p_rho2[i] = p_i * inv_rho * inv_rho
+        vol[i] = m[i] * inv_rho''']
     if with_summation:
         out.append('''@njit(parallel=True, fastmath=FASTMATH, cache=True)
 def summation_loop(s, cell, cell_start, grid, prm):
@@ -413,15 +419,15 @@ def sink_loop(s, prm):
             kind[i] = GONE
             vx[i] = 0.0
             vy[i] = 0.0''')
-    summation = ("    summation_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind),\n"
+    summation = ("    summation_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind, w.p_rho2, w.vol),\n"
                  "                   back.cell, w.cell_start, grid, prm)\n") if with_summation else ""
     out.append(f'''@njit(cache=True)
 def evaluate(s, back, w, grid, prm):
     """Neighbours (cell ids, counting sort, the state gathered into ``back`` in cell order),
     [summation density], equation of state, forces and density rates. Returns (sorted, spare)."""
     sort_by_cell(s, back, w.cell_start, w.order, grid)
-{summation}    eos_loop(back.rho, w.p, prm)
-    force_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind),
+{summation}    eos_loop(back.rho, back.m, w.p, w.p_rho2, w.vol, prm)
+    force_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind, w.p_rho2, w.vol),
                back.cell, w.cell_start, grid, w, prm)
     return back, s''')
     if symplectic:

@@ -134,18 +134,24 @@ def solid_raster(scene, support: float) -> tuple[np.ndarray, np.ndarray]:
     return solid, np.array([ox, oy, 1.0 / cs])
 
 
-def guard_box(scene) -> np.ndarray:
-    """(x0, y0, x1, y1) a fluid particle must stay in: the domain grown by the wall layers'
-    thickness (crossing a wall is the solid raster's test, not this one), and a side holding an
-    atmosphere opening moved out by the domain's size (a splash through the open top of a tank
-    falls back; it has not left)."""
-    from scenes.model import OpeningKind
+def wall_box(scene) -> list[float]:
+    """(x0, y0, x1, y1): the domain grown by the wall layers' thickness (at least a kernel
+    support), which holds every wall particle."""
     (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
     n = scene.numerics
     layout = wall_layout(scene)
     thickness = layout.thickness if layout is not None else 0.0
     pad = max(thickness, n.dx, 2 * n.h_over_dx * n.dx)
-    box = [x0 - pad, y0 - pad, x1 + pad, y1 + pad]
+    return [x0 - pad, y0 - pad, x1 + pad, y1 + pad]
+
+
+def guard_box(scene) -> np.ndarray:
+    """(x0, y0, x1, y1) a fluid particle must stay in: the :func:`wall_box` (crossing a wall is
+    the solid raster's test, not this one), with a side holding an atmosphere opening moved out
+    by the domain's size (a splash through the open top of a tank falls back; it has not left)."""
+    from scenes.model import OpeningKind
+    (x0, y0), (x1, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
+    box = wall_box(scene)
     wx, wy = x1 - x0, y1 - y0
     moved = {"left": (0, x0 - wx), "bottom": (1, y0 - wy), "right": (2, x1 + wx), "top": (3, y1 + wy)}
     for op in scene.geometry.openings:

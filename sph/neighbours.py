@@ -57,6 +57,13 @@ def compute_cells(s, grid):
         cell[i] = cy * ncx + cx
 
 
+@njit(cache=True, parallel=True)
+def _zero(a):
+    """a[:] = 0 on every thread: the cell list is several times longer than the state."""
+    for k in prange(a.size):
+        a[k] = 0
+
+
 @njit(cache=True)
 def counting_sort(cell, cell_start, order):
     """Stable counting sort of particles by cell: order[k] is the particle that goes to slot k,
@@ -64,7 +71,7 @@ def counting_sort(cell, cell_start, order):
     that counts each cell's end down to its start: two passes over the cells, not three (the
     cells far outnumber the particles in a tall tank: 383 k cells for 26 k particles)."""
     n = cell.size
-    cell_start[:] = 0
+    _zero(cell_start)
     for i in range(n):
         cell_start[cell[i]] += 1
     total = 0
@@ -134,8 +141,14 @@ def sort_by_cell(s, back, cell_start, order, grid):
 
 
 def grid_for(box, x: np.ndarray, y: np.ndarray, support: float) -> Grid:
-    """The cell list's grid: cells of support / CELLS_PER_SUPPORT covering the guard box
-    (x0, y0, x1, y1) and every particle, with a support's margin."""
+    """The cell list's grid: cells of support / CELLS_PER_SUPPORT covering the box
+    (x0, y0, x1, y1) and every particle, with a support's margin. The solver's box is the domain
+    with its walls (:func:`sph.guards.wall_box`), not the guard box, which reaches a domain's
+    height above an open top: that would double a tank's cells, and the counting sort's passes
+    over them, for the rare splash. A particle outside the grid counts in the nearest edge cell
+    (:func:`compute_cells`), where the stencils still find its neighbours (every candidate's
+    distance is tested; its neighbours beyond the edge share its edge cells): a splash costs
+    candidates while it is out, not correctness."""
     x0, y0, x1, y1 = box
     xs = np.concatenate([x, [x0, x1]])
     ys = np.concatenate([y, [y0, y1]])

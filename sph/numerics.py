@@ -8,7 +8,9 @@ from scenes.model import DtMode, Scene
 
 from .kernels import KERNELS
 
-BYTES_PER_PARTICLE = 8 * 24  # state, sorted copies, accelerations, cell ids (float64/int64)
+# the state and its sorted copy (2 x 92 B), the evaluation's six arrays, the sort permutation,
+# and the force loop's accumulators on two threads (2 x 24 B): bench_sph --memory counts them
+BYTES_PER_PARTICLE = 288
 
 # The largest run started without --force. A scene beyond one of these is most often a slip (dx
 # in mm, end_time in ms, g of 1e300), and building it would take minutes or all memory before the
@@ -86,11 +88,11 @@ def _time_step(scene: Scene, effects=None) -> tuple[float, dict, str]:
 def estimate(scene: Scene) -> dict:
     """The run's size from the scene alone, before anything is built: particles (fluid from the
     water's area, walls from their length and layers), steps (end_time / dt), and memory
-    (particles, the cell list over the guard box, the wall raster) [MB]."""
+    (particles, the cell list over the domain and its walls, the wall raster) [MB]."""
     from scenes import geometry as geo
 
     from .effects import wall_layout
-    from .guards import guard_box
+    from .guards import wall_box
     from .neighbours import CELLS_PER_SUPPORT
     n, g = scene.numerics, scene.geometry
     dx = n.dx
@@ -99,7 +101,7 @@ def estimate(scene: Scene) -> dict:
     lines, spacing = (layout.lines, layout.spacing) if layout is not None else (0, dx)
     wall = sum(geo.path_length(w) for w in geo.all_walls(g)) * lines / spacing
     support = KERNELS[n.kernel.value].support * n.h_over_dx * dx
-    x0, y0, x1, y1 = guard_box(scene)
+    x0, y0, x1, y1 = wall_box(scene)
     cs = support / CELLS_PER_SUPPORT
     cells = ((x1 - x0) / cs + 3) * ((y1 - y0) / cs + 3)
     raster = min(((x1 - x0) / (dx / 4)) * ((y1 - y0) / (dx / 4)), 32e6)   # guards.solid_raster

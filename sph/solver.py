@@ -24,12 +24,11 @@ from . import compose as C
 from . import guards as G
 from .effects import base as P
 from .effects import build_effects, common_values
-from .guards import guard_box
 from .kernels import KERNELS
 from .neighbours import empty_state, grid_for
 from .numerics import derive
 from .particles import Particles, make_particles
-from .state import STATE_FIELDS, State, Work, fields, force_accumulators
+from .state import STATE_FIELDS, State, fields, work_arrays
 
 
 class SimulationUnstable(RuntimeError):
@@ -174,11 +173,9 @@ class Simulation:
                            pa.rho.copy())
         self.back = empty_state(n)
         self.next_pid = int(pa.pid.max()) + 1 if n else 0
-        self.grid = grid_for(guard_box(self.scene), pa.x, pa.y, self.num.support)
+        self.grid = grid_for(G.wall_box(self.scene), pa.x, pa.y, self.num.support)
         # one cell past the grid: the sink of removed particles (neighbours.compute_cells)
-        self.work = Work(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
-                         np.zeros(self.grid.ncx * self.grid.ncy + 2, np.int64), np.zeros(n, np.int64),
-                         force_accumulators(n))
+        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy)
         self.bounds = G.bounds_for(self.scene, self.num.support)
 
     # the state's and the evaluation's arrays by name (cell-sorted; they change order every step)
@@ -227,9 +224,8 @@ class Simulation:
         self.state = State(*(np.ascontiguousarray(arrays[name]) for name in STATE_FIELDS))
         n = self.state.x.size
         self.back = empty_state(n)
-        self.work = Work(*(np.ascontiguousarray(arrays[name]) for name in ("p", "ax", "ay", "drho")),
-                         self.work.cell_start, np.zeros(n, np.int64),
-                         force_accumulators(n, self.work.acc.shape[0]))
+        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy, self.work.acc.shape[0],
+                                *(arrays[name] for name in ("p", "ax", "ay", "drho")))
 
     def _arrays(self) -> dict:
         return {name: getattr(self, name) for name in self.PER_PARTICLE}
@@ -442,7 +438,7 @@ class Simulation:
         """(phi, u, v, p, S_f) at points, from the current (cell-sorted) state."""
         out = np.zeros((len(px), 5))
         C.interpolator(self.kernel.name)(np.ascontiguousarray(px, float), np.ascontiguousarray(py, float),
-                                         fields(self.state, self.work.p), self.work.cell_start, self.grid,
+                                         fields(self.state, self.work), self.work.cell_start, self.grid,
                                          self.prm, out)
         return out
 

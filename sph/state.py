@@ -7,11 +7,14 @@
   and the cell list (``cell_start``, ``order``), and the force loop's per-chunk accumulators
   (``acc``, one chunk per thread: :func:`force_accumulators`); not reordered.
 - :class:`Fields`: what an effect's pair or particle function reads (positions, velocities,
-  density, pressure, mass, kind), a view of the cell-sorted state and the pressure.
+  density, pressure, mass, kind, and two per-particle values the equation-of-state stage derives
+  for the pair terms: p / rho^2 and the volume m / rho), a view of the cell-sorted state and the
+  evaluation's arrays.
 - :class:`Grid`: the cell list's geometry; :class:`Bounds`: what the guards test against.
 
 All arrays SI: x, y [m], vx, vy [m/s], rho [kg/m^3], m [kg per metre of width], p [Pa],
-ax, ay [m/s^2], drho [kg/(m^3 s)]. ``vx0, vy0, rho0`` hold the previous step's values for the
+ax, ay [m/s^2], drho [kg/(m^3 s)], p_rho2 = p / rho^2 [m^5/(kg s^2)], vol = m / rho
+[m^2: the particle's area, per metre of width]. ``vx0, vy0, rho0`` hold the previous step's values for the
 integrator (Verlet: step n-1; symplectic: the step's start).
 """
 from __future__ import annotations
@@ -46,7 +49,9 @@ class Work(NamedTuple):
     drho: np.ndarray
     cell_start: np.ndarray   # int64, ncx * ncy + 2: the slots of each cell, then the sink cell
     order: np.ndarray        # int64: the counting sort's permutation
-    acc: np.ndarray          # (chunks, 3, n): each force-loop chunk's pair sums (ax, ay, drho)
+    acc: np.ndarray          # (chunks, n, 3): each force-loop chunk's pair sums (ax, ay, drho)
+    p_rho2: np.ndarray       # p / rho^2, with p (the EOS stage): the pressure gradient's terms
+    vol: np.ndarray          # m / rho: the volume V_j of the diffusion terms
 
 
 class Fields(NamedTuple):
@@ -58,6 +63,10 @@ class Fields(NamedTuple):
     p: np.ndarray
     m: np.ndarray
     kind: np.ndarray
+    # per particle, so that no pair term divides by a particle's own density: a pair of
+    # particles shares them, and a force pass visits each particle's ~20 pairs
+    p_rho2: np.ndarray
+    vol: np.ndarray
 
 
 class Grid(NamedTuple):
@@ -84,8 +93,29 @@ def force_accumulators(n: int, chunks: int | None = None) -> np.ndarray:
     if chunks is None:
         import numba
         chunks = numba.get_num_threads()
-    return np.zeros((max(int(chunks), 1), 3, n))
+    return np.zeros((max(int(chunks), 1), n, 3))
 
 
-def fields(s: State, p: np.ndarray) -> Fields:
-    return Fields(s.x, s.y, s.vx, s.vy, s.rho, p, s.m, s.kind)
+def fields(s: State, w: Work) -> Fields:
+    """What the pair and particle functions read: the state ``s`` with the pressure and the
+    derived per-particle values of the evaluation ``w`` (valid after its EOS stage)."""
+    return Fields(s.x, s.y, s.vx, s.vy, s.rho, w.p, s.m, s.kind, w.p_rho2, w.vol)
+
+
+def fields_from(x, y, vx, vy, rho, p, m, kind) -> Fields:
+    """Fields from the particles' own arrays, with the derived values computed here (a
+    particle of zero density gets zero p / rho^2 and volume): for pair and particle functions
+    called outside a force pass."""
+    rho = np.asarray(rho, float)
+    inv_rho = np.divide(1.0, rho, out=np.zeros_like(rho), where=rho != 0.0)
+    return Fields(x, y, vx, vy, rho, p, m, kind, p * inv_rho * inv_rho, m * inv_rho)
+
+
+def work_arrays(n: int, n_cells: int, chunks: int | None = None, p=None, ax=None, ay=None,
+                drho=None) -> Work:
+    """A Work for n particles and a cell list of n_cells cells (plus the sink cell and the end),
+    zeroed or from given p, ax, ay, drho."""
+    def arr(a):
+        return np.zeros(n) if a is None else np.ascontiguousarray(a, float)
+    return Work(arr(p), arr(ax), arr(ay), arr(drho), np.zeros(n_cells + 2, np.int64),
+                np.zeros(n, np.int64), force_accumulators(n, chunks), np.zeros(n), np.zeros(n))

@@ -208,7 +208,7 @@ def _full_stencil_sums(sim):
 
     from sph.state import fields
     out = np.zeros((sim.x.size, 3))
-    sums(fields(sim.state, sim.work.p), sim.state.cell, sim.work.cell_start, sim.grid, sim.prm, out)
+    sums(fields(sim.state, sim.work), sim.state.cell, sim.work.cell_start, sim.grid, sim.prm, out)
     return out
 
 

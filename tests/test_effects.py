@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sph.state import Fields
+from sph.state import fields_from
 import pytest
 
 from scenes import scene_from_dict
@@ -53,6 +53,29 @@ def test_pair_forces_conserve_momentum(disturbed, extra):
     assert abs(fx) < 1e-10 * scale and abs(fy) < 1e-10 * scale
     # continuity conserves mass rate: sum_i drho_i V_i is not zero in general, but the pair terms of
     # sum m_i drho_i / rho_i are antisymmetric only for rho_i = rho_j; check the momentum only
+
+
+def test_pressure_gradient_against_a_direct_sum(disturbed):
+    """The composed loop's pressure acceleration (its per-particle p / rho^2 from the EOS stage,
+    the pair loop's half stencil) against the direct O(N^2) sum of Monaghan's symmetric form
+    -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad_i W_ij in numpy, from the pressure and the
+    density themselves: equal to round-off (1e-12 of the largest acceleration)."""
+    sim = disturbed(BASE)
+    sim.evaluate()
+    h, kern = sim.num.h, sim.kernel
+    x, y, rho, p, m = sim.x, sim.y, sim.rho, sim.p, sim.m
+    assert np.ptp(p) > 0.0
+    expect = np.zeros((x.size, 2))
+    for i in range(x.size):
+        for j in range(x.size):
+            r_ij = np.hypot(x[i] - x[j], y[i] - y[j])
+            if j == i or r_ij >= kern.support * h:
+                continue
+            grad = kern.norm2d / h**4 * kern.fq(r_ij / h) * np.array([x[i] - x[j], y[i] - y[j]])
+            expect[i] -= m[j] * (p[i] / rho[i]**2 + p[j] / rho[j]**2) * grad
+    scale = np.abs(expect).max()
+    assert np.abs(sim.ax - expect[:, 0]).max() < 1e-12 * scale
+    assert np.abs(sim.ay - expect[:, 1]).max() < 1e-12 * scale
 
 
 def test_artificial_viscosity_vanishes_for_separating_pairs(disturbed):
@@ -144,7 +167,7 @@ def test_repulsive_force_law_matches_equation_6():
         kind = np.array([FLUID, 1], np.int32)
         z = np.zeros(2)
         for r in (0.2, 0.4, 0.49, 0.5, 0.7):
-            ax, ay, _ = liu_repulsion(0, 1, r, 0.0, r * r, 0.0, 0.0, Fields(z, z, z, z, z, z, z, kind), prm, off)
+            ax, ay, _ = liu_repulsion(0, 1, r, 0.0, r * r, 0.0, 0.0, fields_from(z, z, z, z, z, z, z, kind), prm, off)
             expect = D * ((r0 / r) ** n1 - (r0 / r) ** n2) / r if r < r0 else 0.0
             assert ax == pytest.approx(expect, rel=1e-12) and ay == 0.0
 
@@ -198,8 +221,8 @@ def test_monaghan_between_fluid_only_skips_wall_neighbours():
     rho = np.full(2, 1000.0)
     m = np.full(2, 0.1)
     args = (0, 1, -0.008, 0.0, 0.008**2, 0.0, -1e6)
-    fluid = Fields(x, y, vx, vy, rho, np.zeros(2), m, np.array([P.FLUID, P.FLUID], np.int32))
-    wall = Fields(x, y, vx, vy, rho, np.zeros(2), m, np.array([P.FLUID, P.WALL], np.int32))
+    fluid = fields_from(x, y, vx, vy, rho, np.zeros(2), m, np.array([P.FLUID, P.FLUID], np.int32))
+    wall = fields_from(x, y, vx, vy, rho, np.zeros(2), m, np.array([P.FLUID, P.WALL], np.int32))
     assert monaghan_fluid(*args, fluid, prm, off) == monaghan(*args, fluid, prm, off)
     assert monaghan(*args, fluid, prm, off)[0] != 0.0
     assert monaghan_fluid(*args, wall, prm, off) == (0.0, 0.0, 0.0)
@@ -218,7 +241,7 @@ def test_shared_pair_forms_equal_the_one_sided_terms_from_each_end(disturbed, ex
     from sph.state import fields
     sim = disturbed(BASE | extra)
     sim.evaluate()
-    s = fields(sim.state, sim.work.p)
+    s = fields(sim.state, sim.work)
     prm, num = sim.prm, sim.num
     x, y = sim.x, sim.y
     checked = set()

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from sph.state import Fields
+from sph.state import fields_from
 import pytest
 
 from scenes import scene_from_dict
@@ -66,7 +66,7 @@ def test_calm_reach_acceleration_formula():
     vx = np.array([3.0, 3.0, 3.0, 0.6])
     vy = np.array([4.0, 4.0, 4.0, 0.0])
     z = np.zeros(4)
-    s = Fields(x, y, vx, vy, z, z, z, np.zeros(4, np.int32))
+    s = fields_from(x, y, vx, vy, z, z, z, np.zeros(4, np.int32))
     ax, ay, _ = calm_reach_damping(0, s, prm, 0)
     k = 1.0 / 0.2 * (1 - 1.0 / 5.0)          # beyond the ramp: s = 1, |v| = 5
     assert ax == pytest.approx(-k * 3.0) and ay == pytest.approx(-k * 4.0)

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from sph.state import Fields
+from sph.state import fields_from
 import pytest
 
 from compare.dam_break import deviations
@@ -155,7 +155,7 @@ def _wall_grip(spacing, r0, D, load, n1=4.0, n2=2.0):
         fx = fy = 0.0
         for y in wy:
             ax, ay, _ = liu_repulsion(0, 1, d, s - y, d * d + (s - y) ** 2, 0.0, 0.0,
-                                      Fields(z, z, z, z, z, z, z, kind), prm, off)
+                                      fields_from(z, z, z, z, z, z, z, kind), prm, off)
             fx, fy = fx + ax, fy + ay
         return fx, fy
 

@@ -24,7 +24,9 @@ functions share one signature::
 
     f(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off) -> (ax_i, ay_i, drho_i)
 
-with ``s`` the particle fields (:class:`sph.state.Fields`: x, y, vx, vy, rho, p, m, kind),
+with ``s`` the particle fields (:class:`sph.state.Fields`: x, y, vx, vy, rho, p, m, kind, and
+p_rho2 = p / rho^2 and vol = m / rho, which the equation-of-state stage derives per particle so
+that a pair term does not divide by a density),
 x_ij = x_i - x_j [m], r2_ij = |x_ij|^2 [m^2], w_ij = W(r_ij, h) [1/m^2] and f_ij = W'(r_ij)/r_ij
 [1/m^4], so grad_i W_ij = f_ij * (x_ij, y_ij). ``prm[off + SLOT]`` is the effect's slot ``SLOT``
 (``off`` a compile-time constant of the composed loop); ``prm[C0]`` etc. the common slots below.
@@ -35,7 +37,10 @@ once, with the terms they share computed once::
     f(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off) -> (ax_i, ay_i, drho_i, ax_j, ay_j, drho_j)
 
 equal to ``fluid_pair(i, j, x_ij, ...)`` then ``fluid_pair(j, i, -x_ij, ...)`` (the tests hold
-each one to that). Without it the loop makes those two calls.
+each one to that). Without it the loop makes those two calls. ``wall_pair(i, j, ...)`` is a wall
+particle i's terms from a fluid or buffer neighbour j: walls are fixed, so a pair of two wall
+particles has no relative motion, and the loop gives it no terms (nor a pair of two buffer
+particles, whose motion is set).
 Particle functions are ``g(i, s, prm, off) -> (ax_i, ay_i, drho_i)``, sinks ``k(i, s, prm, off)
 -> bool``, the EOS ``eos(rho_i, prm) -> p_i``. Changing a parameter's value never recompiles;
 changing the set of effects does.

@@ -35,10 +35,15 @@ from numba import njit
 
 from scenes.model import spec
 
-from .base import C0, ETA2, FLUID, GAMMA, GX, GY, H, RHO0, Effect, Slot, declare, slots
+from .base import ETA2, FLUID, GAMMA, GX, GY, Effect, Slot, declare, slots
 
-(DELTA,) = slots("delta")
-SLOTS = (Slot("delta", "-", "the diffusion coefficient delta"),)
+DELTA, K_DIFF, RHO0_C02, INV_RHO0 = slots("delta", "k_diff", "rho0_c02", "inv_rho0")
+# the products and quotients of run-time values that every pair uses, computed once at set-up:
+# a division per pair costs about as much as the rest of the term
+SLOTS = (Slot("delta", "-", "the diffusion coefficient delta"),
+         Slot("k_diff", "m^2/s", "delta h c0, the sum's coefficient"),
+         Slot("rho0_c02", "kg s^2/m^5", "rho0 / c0^2: the hydrostatic density step per unit of g.x"),
+         Slot("inv_rho0", "m^3/kg", "1 / rho0"))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -48,9 +53,9 @@ class DensityDiffusionParams:
 
 
 @njit(cache=True, inline="always")
-def _diffusion_rate(psi, r2_ij, f_ij, m_j, rho_j, prm, off):
+def _diffusion_rate(psi, r2_ij, f_ij, vol_j, prm, off):
     """delta h c0 psi (x_ji . grad_i W_ij) / (r^2 + eta^2) V_j, with x_ji . grad_i W = -r2 f (> 0)."""
-    return prm[off + DELTA] * prm[H] * prm[C0] * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * m_j / rho_j
+    return prm[off + K_DIFF] * psi * (-r2_ij * f_ij) / (r2_ij + prm[ETA2]) * vol_j
 
 
 @njit(cache=True, inline="always")
@@ -58,41 +63,46 @@ def molteni_colagrossi(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     if s.kind[j] != FLUID:
         return 0.0, 0.0, 0.0
     psi = 2.0 * (s.rho[j] - s.rho[i])
-    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, s.m[j], s.rho[j], prm, off)
+    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, s.vol[j], prm, off)
 
 
 @njit(cache=True, inline="always")
 def fourtakas(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     if s.kind[j] != FLUID:
         return 0.0, 0.0, 0.0
-    c0 = prm[C0]
     # the hydrostatic density step at the pair's density: d rho / dz = rho g / c(rho)^2 with
     # Tait's c^2 = c0^2 (rho/rho0)^(gamma-1), so rho0 g dz / c0^2 times (rho/rho0)^(2-gamma),
     # linearised about rho0 (pair mean, so psi stays antisymmetric)
-    r_bar = 0.5 * (s.rho[i] + s.rho[j]) / prm[RHO0]
+    r_bar = 0.5 * (s.rho[i] + s.rho[j]) * prm[off + INV_RHO0]
     slope = 1.0 + (2.0 - prm[GAMMA]) * (r_bar - 1.0)
-    rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0) * slope
+    rho_h_ji = prm[off + RHO0_C02] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) * slope
     psi = 2.0 * (s.rho[j] - s.rho[i] - rho_h_ji)
-    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, s.m[j], s.rho[j], prm, off)
+    return 0.0, 0.0, _diffusion_rate(psi, r2_ij, f_ij, s.vol[j], prm, off)
 
 
 @njit(cache=True, inline="always")
 def molteni_colagrossi_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     """molteni_colagrossi for i and for j of a fluid pair: psi_ji = -psi_ij."""
-    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i]), r2_ij, f_ij, 1.0, 1.0, prm, off)
-    return 0.0, 0.0, k * s.m[j] / s.rho[j], 0.0, 0.0, -k * s.m[i] / s.rho[i]
+    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i]), r2_ij, f_ij, 1.0, prm, off)
+    return 0.0, 0.0, k * s.vol[j], 0.0, 0.0, -k * s.vol[i]
 
 
 @njit(cache=True, inline="always")
 def fourtakas_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     """fourtakas for i and for j of a fluid pair: the hydrostatic step is odd in x_ij and the
     pair-mean slope even, so psi_ji = -psi_ij."""
-    c0 = prm[C0]
-    r_bar = 0.5 * (s.rho[i] + s.rho[j]) / prm[RHO0]
+    r_bar = 0.5 * (s.rho[i] + s.rho[j]) * prm[off + INV_RHO0]
     slope = 1.0 + (2.0 - prm[GAMMA]) * (r_bar - 1.0)
-    rho_h_ji = prm[RHO0] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) / (c0 * c0) * slope
-    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i] - rho_h_ji), r2_ij, f_ij, 1.0, 1.0, prm, off)
-    return 0.0, 0.0, k * s.m[j] / s.rho[j], 0.0, 0.0, -k * s.m[i] / s.rho[i]
+    rho_h_ji = prm[off + RHO0_C02] * (-(prm[GX] * x_ij + prm[GY] * y_ij)) * slope
+    k = _diffusion_rate(2.0 * (s.rho[j] - s.rho[i] - rho_h_ji), r2_ij, f_ij, 1.0, prm, off)
+    return 0.0, 0.0, k * s.vol[j], 0.0, 0.0, -k * s.vol[i]
+
+
+def _slot_values(params):
+    def values(scene, num):
+        rho0, c0 = scene.fluid.rho0, num.c0
+        return (params.delta, params.delta * num.h * c0, rho0 / (c0 * c0), 1.0 / rho0)
+    return values
 
 
 _COMMON = dict(role="density_diffusion", requires=("continuity_density",), slots=SLOTS)
@@ -108,7 +118,7 @@ def molteni_colagrossi_diffusion(params) -> Effect:
             "\n\n" r"\psi_{ij} = 2\,(\rho_j - \rho_i), \qquad V_j = \frac{m_j}{\rho_j}, \qquad"
             r" \eta^2 = 0.01\, h^2"),
         reference="Molteni & Colagrossi (2009) doi:10.1016/j.cpc.2008.12.004",
-        fluid_pair=molteni_colagrossi, fluid_pair_both=molteni_colagrossi_both, slot_values=lambda scene, num: (params.delta,), **_COMMON,
+        fluid_pair=molteni_colagrossi, fluid_pair_both=molteni_colagrossi_both, slot_values=_slot_values(params), **_COMMON,
     )
 
 
@@ -124,7 +134,7 @@ def fourtakas_diffusion(params) -> Effect:
             r" \left[1 + (2 - \gamma)\left(\frac{\bar\rho_{ij}}{\rho_0} - 1\right)\right], \qquad"
             r" \bar\rho_{ij} = \frac{\rho_i + \rho_j}{2}"),
         reference="Fourtakas et al. (2019) doi:10.1016/j.compfluid.2019.06.009",
-        fluid_pair=fourtakas, fluid_pair_both=fourtakas_both, slot_values=lambda scene, num: (params.delta,), **_COMMON,
+        fluid_pair=fourtakas, fluid_pair_both=fourtakas_both, slot_values=_slot_values(params), **_COMMON,
     )
 
 

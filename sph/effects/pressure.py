@@ -70,18 +70,14 @@ def tait_pressure_integer_gamma_clamped(rho_i, prm):
 
 @njit(cache=True, inline="always")
 def pressure_gradient(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
-    rho_i = s.rho[i]
-    rho_j = s.rho[j]
-    c = -s.m[j] * (s.p[i] / (rho_i * rho_i) + s.p[j] / (rho_j * rho_j)) * f_ij
+    c = -s.m[j] * (s.p_rho2[i] + s.p_rho2[j]) * f_ij
     return c * x_ij, c * y_ij, 0.0
 
 
 @njit(cache=True, inline="always")
 def pressure_gradient_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
     """pressure_gradient for i and for j: the bracket is symmetric, grad_j W_ji = -grad_i W_ij."""
-    rho_i = s.rho[i]
-    rho_j = s.rho[j]
-    c = (s.p[i] / (rho_i * rho_i) + s.p[j] / (rho_j * rho_j)) * f_ij
+    c = (s.p_rho2[i] + s.p_rho2[j]) * f_ij
     ci = -s.m[j] * c
     cj = s.m[i] * c
     return ci * x_ij, ci * y_ij, 0.0, cj * x_ij, cj * y_ij, 0.0

@@ -64,10 +64,10 @@ def monaghan(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
 
 @njit(cache=True, inline="always")
 def monaghan_both(i, j, x_ij, y_ij, r2_ij, w_ij, f_ij, s, prm, off):
-    """monaghan for i and for j of a fluid pair: v_ij . x_ij and Pi_ij are symmetric."""
-    vdotx = (s.vx[i] - s.vx[j]) * x_ij + (s.vy[i] - s.vy[j]) * y_ij
-    if vdotx >= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    """monaghan for i and for j of a fluid pair: v_ij . x_ij and Pi_ij are symmetric. Without a
+    branch: phi_ij of min(v_ij . x_ij, 0) is zero for a receding pair, and so is Pi_ij (whether a
+    pair approaches is as good as random, so a jump on it is mispredicted half the time)."""
+    vdotx = min((s.vx[i] - s.vx[j]) * x_ij + (s.vy[i] - s.vy[j]) * y_ij, 0.0)
     h = prm[H]
     phi = prm[off + PHI_FACTOR] * h
     phi_ij = h * vdotx / (r2_ij + phi * phi)
