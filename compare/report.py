@@ -89,6 +89,11 @@ def build(sph_run, foam_run, out: Path, times=None, say=print, scene=None, stage
     figs["snapshots"] = _snapshots(a, b, times, out / "figures", scene)
     figs["free_surface"] = _free_surface(xs, pa, pb, fs, out / "figures" / "free_surface.png", scene)
     figs["series"] = _series_figures(sa, sb, ref, grid, scene, out / "figures")
+    from . import sensors as sensing
+    rec_a, rec_b = sensing.run_records(a), sensing.run_records(b)
+    sensor_rows = sensing.sensor_rows(rec_a, rec_b, scene)
+    if sensing.sensor_figure(rec_a, rec_b, scene, out / "figures" / "sensors.png") is not None:
+        figs["sensors"] = ["figures/sensors.png"]
     section = _kind_section(scene, a, b, sa, sb, ref, out / "figures", say)
     if section is not None:
         figs[section.key] = [f"figures/{f}" for f in section.figures]
@@ -107,6 +112,7 @@ def build(sph_run, foam_run, out: Path, times=None, say=print, scene=None, stage
                      "times": list(times)},
         "free_surface": fs,
         "discrepancies": rows,
+        "sensors": sensor_rows,
         "post_processing": {"kind": scene.report.kind, "key": section.key if section else None,
                             "tables": [list(t) for t in section.tables] if section else []},
         **({section.key: section.data} if section else {}),
@@ -445,6 +451,19 @@ def _tables(s: dict, section=None) -> list[tuple[str, list[str], list[list[str]]
     t.append(("Discrepancies (test against reference; lag > 0: the test lags)",
               ["location", "quantity", "test", "reference", "RMSE", "rel. L2", "max abs", "lag [s]", "corr",
                "n", "units"], rows))
+    if s.get("sensors"):
+        kpa = lambda v: _fmt(v / 1e3, 4)   # noqa: E731
+        sens = [[r["sensor"], f"{r['rate_a'] / 1e3:.3g} / {r['rate_b'] / 1e3:.3g}",
+                 kpa(r["a"]["peak"]), kpa(r["b"]["peak"]), _fmt(r["peak_ratio"], 3),
+                 _fmt(r["a"]["t_peak"], 4), _fmt(r["b"]["t_peak"], 4),
+                 _fmt(r["a"]["rise_time"] * 1e3, 3), _fmt(r["b"]["rise_time"] * 1e3, 3),
+                 _fmt(r["a"]["impulse"], 4), _fmt(r["b"]["impulse"], 4), _fmt(r["impulse_ratio"], 3)]
+                for r in s["sensors"]]
+        t.append(("Wall sensors (compare.sensors: the mean over each face; the event is where p >= 10 % "
+                  "of its peak; impulse = int p dt over it)",
+                  ["sensor", "rate SPH / VOF [kHz]", "peak SPH [kPa]", "peak VOF [kPa]", "peak ratio",
+                   "t peak SPH [s]", "t peak VOF [s]", "rise SPH [ms]", "rise VOF [ms]",
+                   "impulse SPH [Pa s]", "impulse VOF [Pa s]", "impulse ratio"], sens))
     if s.get("stages"):
         t.append(("Stage times of this comparison (wall clock)", ["stage", "wall time [s]"],
                   [[name, _fmt(sec, 3)] for name, sec in s["stages"].items()]))
@@ -483,6 +502,8 @@ def _markdown(s: dict, section=None) -> str:
     lines += ["## Free surface", "", _md_table(tables[3][1], tables[3][2]), ""]
     lines += [f"![free surface]({f})" for f in s["figures"]["free_surface"]] + [""]
     lines += ["## Time series", ""] + [f"![series]({f})" for f in s["figures"]["series"]] + [""]
+    if s["figures"].get("sensors"):
+        lines += ["## Wall sensors", ""] + [f"![sensors]({f})" for f in s["figures"]["sensors"]] + [""]
     if section is not None and section.figures:
         if section.heading:
             lines += [f"## {section.heading}", ""]
@@ -515,6 +536,8 @@ def _html(s: dict, out: Path, section=None) -> str:
     parts += ["<h2>Snapshots</h2>"] + [img(f) for f in s["figures"]["snapshots"]]
     parts += ["<h2>Free surface</h2>", table(tables[3][1], tables[3][2])] + [img(f) for f in s["figures"]["free_surface"]]
     parts += ["<h2>Time series</h2>"] + [img(f) for f in s["figures"]["series"]]
+    if s["figures"].get("sensors"):
+        parts += ["<h2>Wall sensors</h2>"] + [img(f) for f in s["figures"]["sensors"]]
     if section is not None and section.figures:
         if section.heading:
             parts += [f"<h2>{html.escape(section.heading)}</h2>"]

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from scenes import geometry as geo
 from scenes.model import Scene
 
 from . import effects as fx
@@ -234,11 +235,13 @@ def _column_at(grid: Grid, keep: np.ndarray, x: float) -> np.ndarray:
 
 
 def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
-                     open_patches: tuple[str, ...] = ()) -> dict:
+                     open_patches: tuple[str, ...] = (), wall_patches: tuple[str, ...] = ()) -> dict:
     """Water-volume integral every step; the sections (vertical lines through the cell-centre
     rows, cell values) and the fronts' rows (horizontal lines through the cell centres of each
     row in the band) as line sets through the kept cells ``keep`` (:func:`line_parts`); the
-    probes. Sets and probes write every outputs.sample_interval."""
+    probes. Sets and probes write every outputs.sample_interval. The wall sensors: ``p`` on the
+    wall face nearest each of their face points (``scenes.geometry.sensor_face``), every time
+    step (``patchProbes``; :func:`foam_cases.reader.sensor_records` takes each sensor's mean)."""
     o, z = scene.outputs, 0.5 * dz
     every = {"writeControl": "adjustableRunTime", "writeInterval": o.sample_interval}
     fos: dict = {
@@ -273,6 +276,11 @@ def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
                         "fields": FIELDS_SAMPLED,
                         "sets": sets,   # v1912 reads a list of (name, dict)
                         **every}
+    if o.sensors and wall_patches:
+        pts = [[float(x), float(y), z] for s in o.sensors for x, y in geo.sensor_face(scene.geometry, s)[0]]
+        fos[SENSORS_FO] = {"type": "patchProbes", "libs": v1912.SAMPLING_LIBS, "patches": list(wall_patches),
+                           "fields": ["p"], "probeLocations": pts,
+                           "writeControl": "timeStep", "writeInterval": 1}
     if o.probes:
         fos["probes"] = {"type": "probes", "libs": v1912.SAMPLING_LIBS,
                          "fields": FIELDS_SAMPLED,
@@ -282,6 +290,7 @@ def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
 
 
 SECTIONS_FO = "sections"
+SENSORS_FO = "sensors"
 
 
 def section_columns(sec, grid: Grid) -> list[tuple[str, float, float]]:
@@ -417,7 +426,7 @@ def case_files(scene: Scene, grid: Grid, keep: np.ndarray, dz: float, cell: floa
     bcs = boundary_conditions(kinds, inlet_values)
     base = {
         "system/controlDict": control_dict(scene, cell, function_objects(
-            scene, grid, keep, dz, open_patches(kinds))),
+            scene, grid, keep, dz, open_patches(kinds), tuple(p for p, k in kinds.items() if k == "wall"))),
         "system/fvSchemes": fv_schemes(),
         "system/fvSolution": fv_solution(),
         "constant/transportProperties": transport_properties(scene),

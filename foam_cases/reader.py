@@ -107,6 +107,29 @@ def water_volume(case: Path) -> tuple[np.ndarray, np.ndarray]:
     return arr[:, 0], arr[:, 1]
 
 
+def sensor_records(case: Path, scene) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{sensor: (t, p)}: each wall sensor's mean over its face points of the wall-face pressure
+    (the ``sensors`` patchProbes output, every time step; a restarted run's later time folders
+    win); {} for a scene without sensors or a case without the output."""
+    from scenes import geometry as geo
+    names = [s.name for s in scene.outputs.sensors]
+    rows: dict[float, list[float]] = {}
+    for f in sorted((Path(case) / "postProcessing" / "sensors").glob("*/p"), key=lambda f: float(f.parent.name)):
+        for line in f.read_text().splitlines():
+            if line.strip() and not line.startswith("#"):
+                vals = [float(v) for v in line.split()]
+                rows[vals[0]] = vals[1:]
+    if not names or not rows:
+        return {}
+    t = np.array(sorted(rows))
+    p = np.array([rows[v] for v in t])
+    k = geo.SENSOR_POINTS
+    if p.shape[1] != k * len(names):
+        raise ValueError(f"{case}: {p.shape[1]} sensor points in postProcessing/sensors, expected "
+                         f"{k} per sensor for {names}")
+    return {name: (t, p[:, i * k:(i + 1) * k].mean(axis=1)) for i, name in enumerate(names)}
+
+
 def water_outflow(case: Path) -> tuple[np.ndarray, np.ndarray]:
     """(t, cumulative water volume that left through the open patches [m^3]): each step's
     flux sum(alpha.water phi) times that step's dt, summed over the patches."""

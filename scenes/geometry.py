@@ -338,3 +338,48 @@ def water_polygon(geometry, region, spacing: float = 0.01) -> tuple[tuple[float,
         shape = max(shape.geoms, key=lambda s: s.area)
     shape = shapely.normalize(shape)
     return tuple((float(x), float(y)) for x, y in list(shape.exterior.coords)[:-1])
+
+
+SENSOR_POINTS = 9   # points along a sensor's face: its mean is their mean (midpoint rule)
+
+
+def nearest_wall_point(geometry, point, spacing: float) -> tuple[float, Wall | None, np.ndarray, float]:
+    """(distance, wall, the wall's polyline (:func:`path_polyline`, arcs at ``spacing``), the
+    arc length along it of the foot of ``point``) for the wall path nearest ``point``."""
+    p = np.asarray(point, float)
+    best = (math.inf, None, np.zeros((0, 2)), 0.0)
+    for wall in all_walls(geometry):
+        line = path_polyline(wall, spacing)
+        a, b = line[:-1], line[1:]
+        ab = b - a
+        length = np.hypot(ab[:, 0], ab[:, 1])
+        u = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(length**2, 1e-300), 0.0, 1.0)
+        foot = a + u[:, None] * ab
+        d = np.hypot(foot[:, 0] - p[0], foot[:, 1] - p[1])
+        k = int(np.argmin(d))
+        if d[k] < best[0]:
+            s0 = float(np.sum(length[:k]) + u[k] * length[k])
+            best = (float(d[k]), wall, line, s0)
+    return best
+
+
+def sensor_face(geometry, sensor) -> tuple[np.ndarray, np.ndarray]:
+    """The points of a sensor's face and its unit normal into the water: SENSOR_POINTS points
+    along the wall's path, equally spaced over ``sensor.diameter`` about the foot of
+    ``sensor.point`` on the nearest path (mid-spaced, so the face's mean is their mean), and the
+    normal away from the wall's solid side at the foot (``sensor.normal`` on a plate, side =
+    both). Both solvers sample these points (compare.sensors); the scene validator checks that
+    the point lies on a wall."""
+    _d, wall, line, s0 = nearest_wall_point(geometry, sensor.point, sensor.diameter / (4 * SENSOR_POINTS))
+    seg = np.hypot(*np.diff(line, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    want = s0 + ((np.arange(SENSOR_POINTS) + 0.5) / SENSOR_POINTS - 0.5) * sensor.diameter
+    face = np.column_stack([np.interp(want, s, line[:, 0]), np.interp(want, s, line[:, 1])])
+    if sensor.normal is not None:
+        n = np.asarray(sensor.normal, float)
+    else:
+        k = int(np.clip(np.searchsorted(s, s0) - 1, 0, len(seg) - 1))
+        tx, ty = (line[k + 1] - line[k]) / seg[k]
+        right = np.array([ty, -tx])          # the right-hand normal of the direction of travel
+        n = -right if wall.side is Side.right else right
+    return face, n / np.hypot(*n)

@@ -298,6 +298,22 @@ class Probe:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Sensor:
+    """A wall pressure sensor as a laboratory mounts one: the mean gauge pressure over a face
+    of ``diameter`` on a wall's surface, centred at ``point`` (compare.sensors)."""
+    name: str = spec("-", doc="the sensor's name")
+    point: Point = spec("m", doc="the centre of its face, on a wall's surface (x, y)")
+    diameter: float = spec("m", 0.0, None, lo_open=True, default=0.008,
+                           doc="the face's diameter: its length along the wall")
+    rate: float = spec("Hz", 0.0, None, lo_open=True, default=20000.0,
+                       doc="SPH samples per second (taken in the compiled time loop, at the first "
+                           "step at or after each sample time); VOF writes every time step")
+    normal: Optional[Point] = spec("-", default=None,
+                                   doc="the direction into the water (default: away from the "
+                                       "wall's solid side; needed on a plate, side = both)")
+
+
+@dataclass(frozen=True, kw_only=True)
 class Section:
     """A vertical line x = const from y_min to y_max (default: the domain's height)."""
     name: str = spec("-", doc="the section's name")
@@ -322,6 +338,7 @@ class Outputs:
     sample_interval: float = spec("s", 0.0, None, lo_open=True, default=0.005,
                                   doc="probe, section and front sampling interval")
     probes: tuple[Probe, ...] = ()
+    sensors: tuple[Sensor, ...] = ()
     sections: tuple[Section, ...] = ()
     fronts: tuple[Front, ...] = ()
 

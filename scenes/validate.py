@@ -11,7 +11,7 @@ import re
 import numpy as np
 
 from . import geometry as geo
-from .model import DtMode, Scene
+from .model import DtMode, Scene, Side
 
 MIN_PARTICLES_ACROSS_OPENING = 3
 # a scene's name and its preset's name make up its default output folder (runs/NAME_PRESET/...):
@@ -49,6 +49,7 @@ def validate(scene: Scene, force: bool = False) -> None:
     _validate_report(scene)
     if not force:
         _validate_containment(scene)
+    _validate_sensors(scene)
 
 
 def _validate_names(scene: Scene) -> None:
@@ -61,12 +62,29 @@ def _validate_names(scene: Scene) -> None:
     g, o = scene.geometry, scene.outputs
     groups = (("geometry.walls", g.walls), ("geometry.water", g.water), ("geometry.openings", g.openings),
               ("geometry.baffles", g.baffles), ("geometry.radial_gates", g.radial_gates),
-              ("outputs.probes", o.probes), ("outputs.sections", o.sections), ("outputs.fronts", o.fronts))
+              ("outputs.probes", o.probes), ("outputs.sensors", o.sensors), ("outputs.sections", o.sections),
+              ("outputs.fronts", o.fronts))
     for key, items in groups:
         for k, item in enumerate(items):
             if not PART_NAME.fullmatch(item.name):
                 _err(f"{key}[{k}].name: {item.name!r}; allowed: 1-64 letters, digits, '_', '-' or '.', "
                      "starting with a letter, digit or '_' (it names OpenFOAM patches and CSV rows)")
+
+
+def _validate_sensors(scene: Scene) -> None:
+    """A sensor's face lies on a wall (after the geometry's own checks: a sensor is placed on
+    the walls the scene has)."""
+    for k, s in enumerate(scene.outputs.sensors):
+        tol = max(0.01 * s.diameter, 1e-6)
+        d, wall, _line, _s0 = geo.nearest_wall_point(scene.geometry, s.point, s.diameter)
+        if wall is None or d > tol:
+            _err(f"outputs.sensors[{k}].point: {list(s.point)} lies {d:.3g} m from the nearest wall's "
+                 f"surface; allowed: a point on a wall (within {tol:.3g} m)")
+        if s.normal is not None and math.hypot(*s.normal) == 0.0:
+            _err(f"outputs.sensors[{k}].normal: {list(s.normal)}; allowed: a non-zero direction")
+        if s.normal is None and wall.side is Side.both:
+            _err(f"outputs.sensors[{k}].normal: not given, and wall {wall.name!r} is a plate (side = "
+                 "both); allowed: the direction into the water on the sensor's face, e.g. [-1, 0]")
 
 
 def check_spacing(scene: Scene) -> float:
@@ -388,6 +406,6 @@ def _validate_outputs(scene: Scene) -> None:
     for k, f in enumerate(o.fronts):
         if not f.y_max > f.y_min:
             _err(f"outputs.fronts[{k}]: y_max {f.y_max:g} <= y_min {f.y_min:g}; allowed: y_max > y_min")
-    names = [x.name for x in (*o.probes, *o.sections, *o.fronts)]
+    names = [x.name for x in (*o.probes, *o.sensors, *o.sections, *o.fronts)]
     if len(set(names)) != len(names):
-        _err(f"outputs: duplicate probe/section/front names in {names}; allowed: unique names")
+        _err(f"outputs: duplicate probe/sensor/section/front names in {names}; allowed: unique names")

@@ -26,7 +26,8 @@ The module holds, for that structure only:
 - ``evaluate`` (neighbour sort, [summation density], equation of state, forces) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
-  [sinks]; evaluation; guards.
+  [sinks]; evaluation; guards; [the wall sensors due: ``sensor_sample``, only in a scene with
+  ``[[outputs.sensors]]``].
 
 Parameter values live in the float64 vector ``prm`` (common slots in :mod:`sph.effects.base`,
 then each effect's own), so a parameter sweep never recompiles.
@@ -210,10 +211,10 @@ class _Source:
 _PRELUDE = """import numpy as np
 from numba import njit, prange
 
-from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
+from sph.effects.base import BUFFER, F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
-from sph.neighbours import R, chunk_starts, sort_by_cell, stencil
+from sph.neighbours import R, cell_of, chunk_starts, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -253,7 +254,70 @@ def {name}(i, s, cell, cell_start, grid, prm):
     return sax, say, sdr'''
 
 
-def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool) -> list[str]:
+_SENSORS = '''@njit(cache=True)
+def sensors_due(sn, t):
+    for k in range(sn.next_t.size):
+        # due at its sample time to round-off (a step that lands on an event lands on it)
+        if t >= sn.next_t[k] - 1e-9 * sn.interval[k]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def sensor_sample(s, p, cell_start, grid, prm, sn, t):
+    """One row of ``sn.rows`` at t: each due sensor's mean over its face points of the
+    Shepard-normalised water pressure sum_j p_j V_j W / sum_j V_j W (fluid and buffer particles
+    within the support; a point with none reads 0, the atmosphere), NaN for a sensor not due;
+    each due sensor's next sample time is then the first multiple of its interval after t."""
+    row = sn.count[0]
+    rows = sn.rows
+    n_s = sn.interval.size
+    n_pts = sn.px.size // n_s
+    inv_h = prm[INV_H]
+    w_norm = prm[W_NORM]
+    support2 = prm[SUPPORT2]
+    x = s.x
+    y = s.y
+    kind = s.kind
+    m = s.m
+    rho = s.rho
+    rows[row, 0] = t
+    for k in range(n_s):
+        if t < sn.next_t[k] - 1e-9 * sn.interval[k]:
+            rows[row, 1 + k] = np.nan
+            continue
+        total = 0.0
+        for q in range(k * n_pts, (k + 1) * n_pts):
+            pxq = sn.px[q]
+            pyq = sn.py[q]
+            cxq, cyq = cell_of(pxq, pyq, grid)
+            cy_lo, cy_hi, cx_lo, cx_hi = stencil(cxq, cyq, grid)
+            sw = 0.0
+            sp = 0.0
+            for cy in range(cy_lo, cy_hi):
+                start = cy * grid.ncx
+                for j in range(cell_start[start + cx_lo], cell_start[start + cx_hi + 1]):
+                    kj = kind[j]
+                    if kj != FLUID and kj != BUFFER:
+                        continue
+                    dxq = pxq - x[j]
+                    dyq = pyq - y[j]
+                    r2 = dxq * dxq + dyq * dyq
+                    if r2 >= support2:
+                        continue
+                    vw = m[j] / rho[j] * w_norm * kernel_w(np.sqrt(r2) * inv_h)
+                    sw += vw
+                    sp += vw * p[j]
+            if sw > 0.0:
+                total += sp / sw
+        rows[row, 1 + k] = total / n_pts
+        iv = sn.interval[k]
+        sn.next_t[k] = (np.floor(t / iv + 1e-9) + 1.0) * iv
+    sn.count[0] = row + 1'''
+
+
+def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool,
+           with_sensors: bool = False) -> list[str]:
     wall_one = ("                        elif ka == WALL:\n"
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
@@ -440,9 +504,16 @@ def evaluate(s, back, w, grid, prm):
                   "        verlet_update(dt, total % verlet_steps == 0, s, w, prm)")
     sink = ("        # 2b. fluid that crossed a sink leaves every loop from here on\n"
             "        sink_loop(s, prm)\n") if with_sink else ""
+    sensor_doc = ", or the sensors' rows are full" if with_sensors else ""
+    sensor_room = " and sensors.count[0] < sensors.rows.shape[0]" if with_sensors else ""
+    sensor_stage = ("        # 5. the sensors due at the new time: a row of their buffer, which Python drains\n"
+                    "        if sensors_due(sensors, t):\n"
+                    "            sensor_sample(s, w.p, w.cell_start, grid, prm, sensors, t)\n") if with_sensors else ""
+    if with_sensors:
+        out.append(_SENSORS)
     out.append(f'''@njit(cache=True)
-def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, res):
-    """Advance from t to t_stop (or until a guard trips). info on return: [t, steps, code,
+def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, res, sensors):
+    """Advance from t to t_stop (or until a guard trips{sensor_doc}). info on return: [t, steps, code,
     particle, value, dt, v2max, a2max, devmax, total steps]; info[6:8] and info[9] are read too.
     Returns (state, spare state): the arrays swap at every evaluation."""
     steps = 0
@@ -455,7 +526,7 @@ def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, r
     devmax = info[8]
     total = int(info[9])
     verlet_steps = int(prm[VERLET_STEPS])
-    while t < t_stop and steps < max_steps:
+    while t < t_stop and steps < max_steps{sensor_room}:
         # 1. time step from the state's speeds and accelerations
         dt = time_step(prm, v2max, a2max)
         if dt < dt_min:
@@ -493,7 +564,7 @@ def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, r
                 val = res[c, 5]
         if code != 0:
             break
-    info[0] = t
+{sensor_stage}    info[0] = t
     info[1] = steps
     info[2] = code
     info[3] = who
@@ -522,22 +593,24 @@ class Compiled:
     advance: Callable
     summation_loop: Callable | None
     sink_loop: Callable | None
+    sensor_sample: Callable | None
 
 
 _CACHE: dict[tuple, Compiled] = {}
 
 
-def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> tuple:
+def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str, sensors: bool = False) -> tuple:
     """The structure: the functions chosen (module and name), not only the effect names: a
     variant of an effect (Monaghan with or without walls) is another loop."""
     def fns(e):
         return tuple(None if f is None else _qualified(f) for f in
                      (e.fluid_pair, e.fluid_pair_both, e.wall_pair, e.fluid_particle, e.fluid_sink, e.eos,
                       e.summation))
-    return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator)
+    return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator, sensors)
 
 
-def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> tuple[str, dict, int]:
+def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
+             sensors: bool = False) -> tuple[str, dict, int]:
     """(the module's source, each effect's slot offset, the parameter vector's length)."""
     kern = KERNELS[kernel_name]
     src = _Source()
@@ -573,26 +646,29 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str) -> 
         src.chain("summation_body", PAIR_ARGS, [summation])
         src.parts.append(_neighbour_sum("summation_sum", "summation_body"))
     src.parts += _loops(bool(calls["wall_pair"]), summation is not None, bool(calls["fluid_sink"]),
-                        integrator == "symplectic")
+                        integrator == "symplectic", sensors)
     doc = ("Composed SPH loops (generated by sph.compose; do not edit).\n\n"
-           f"kernel {kernel_name}; integrator {integrator}; effects in order, with their slot offsets:\n"
+           f"kernel {kernel_name}; integrator {integrator}; {'wall sensors; ' if sensors else ''}"
+           "effects in order, with their slot offsets:\n"
            + "".join(f"  {e.name} @ prm[{offsets[e.name]}:{offsets[e.name] + len(e.slots)}]\n" for e in effects)
            + "\nnumba caches the compiled code beside this file (cache=True).\n")
     return src.text(doc), offsets, off
 
 
-def compose(kernel_name: str, effects: tuple[Effect, ...], integrator: str = "verlet") -> Compiled:
+def compose(kernel_name: str, effects: tuple[Effect, ...], integrator: str = "verlet",
+            sensors: bool = False) -> Compiled:
     """Build (or fetch: from this process's memo, else from the disk cache) the loops for this
-    kernel, set of effects and integrator."""
-    key = structure_key(kernel_name, effects, integrator)
+    kernel, set of effects and integrator, with the wall sensors' stage when ``sensors``."""
+    key = structure_key(kernel_name, effects, integrator, sensors)
     if key in _CACHE:
         return _CACHE[key]
-    source, offsets, n_params = generate(kernel_name, effects, integrator)
+    source, offsets, n_params = generate(kernel_name, effects, integrator, sensors)
     mod = load_generated("sphvof_loops", source)
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=n_params, module=mod,
                     force_loop=mod.force_loop, eos_loop=mod.eos_loop, evaluate=mod.evaluate,
                     advance=mod.advance, summation_loop=getattr(mod, "summation_loop", None),
-                    sink_loop=getattr(mod, "sink_loop", None))
+                    sink_loop=getattr(mod, "sink_loop", None),
+                    sensor_sample=getattr(mod, "sensor_sample", None))
     _CACHE[key] = comp
     return comp
 

@@ -101,7 +101,7 @@ class Sampler:
     def __init__(self, scene: Scene, ds: float, support: float):
         self.scene = scene
         self.ds = ds
-        self.sections, self.probes, self.fronts, self.volumes = [], [], [], []
+        self.sections, self.probes, self.fronts, self.volumes, self.sensors = [], [], [], [], []
         (_, y0), (_, y1) = scene.geometry.domain.lower, scene.geometry.domain.upper
         self.lines = []
         solid_mask = make_solid_mask(scene, support)
@@ -135,6 +135,11 @@ class Sampler:
                                 front_position(sim.x, sim.y, sim.kind, f.y_min, f.y_max)))
         bal = sim.mass_balance()
         self.volumes.append((t, bal["volume"], bal["outflow"], bal["inflow"]))
+        names = [s.name for s in self.scene.outputs.sensors]
+        for row in sim.take_sensor_rows():
+            for name, p in zip(names, row[1:]):
+                if np.isfinite(p):
+                    self.sensors.append((float(row[0]), name, float(p)))
 
     def write(self, folder: Path) -> None:
         write_csv(folder / "sections.csv", ["t", "section", "x", "depth", "mean_u", "max_u", "q"], self.sections)
@@ -143,6 +148,9 @@ class Sampler:
         write_csv(folder / "fronts.csv", ["t", "front", "x", "x_leading"], self.fronts)
         # water volume per unit width [m^2]: in the domain, removed by outlets, added by inflows
         write_csv(folder / "volumes.csv", ["t", "volume", "outflow", "inflow"], self.volumes)
+        if self.scene.outputs.sensors:
+            # each sensor's mean pressure over its face [Pa] at its own rate (compare.sensors)
+            write_csv(folder / "sensors.csv", ["t", "sensor", "p"], self.sensors)
 
 
 class Progress:
@@ -303,7 +311,7 @@ class Checkpointer:
         self.t = sim.t
 
 
-SAMPLER_RECORDS = ("sections", "probes", "fronts", "volumes")
+SAMPLER_RECORDS = ("sections", "probes", "fronts", "volumes", "sensors")
 
 
 def remove_checkpoint_files(folder: Path, keep: set[str] = frozenset()) -> None:
@@ -489,7 +497,8 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             "wall_seconds": time.perf_counter() - t_start,
             "particle_steps_per_second": st.throughput(),
             "outputs": {"fields": [f for _, f in fields.entries], "times": [t for t, _ in fields.entries],
-                        "series": ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv"]},
+                        "series": ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv"]
+                        + (["sensors.csv"] if scene.outputs.sensors else [])},
         }
         write_json(tmp / "meta.json", meta)
     if status != "ok":

@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from scenes import geometry as geo
 from scenes.model import Scene
 
 from . import compose as C
@@ -28,7 +29,7 @@ from .kernels import KERNELS
 from .neighbours import empty_state, grid_for
 from .numerics import derive
 from .particles import Particles, make_particles
-from .state import STATE_FIELDS, State, fields, work_arrays
+from .state import STATE_FIELDS, State, fields, sensors_for, work_arrays
 
 
 class SimulationUnstable(RuntimeError):
@@ -118,7 +119,12 @@ class Simulation:
         self.effects = build_effects(scene)
         self.particles: Particles = make_particles(scene, self.effects)
         self.num = derive(scene, self.particles, effects=self.effects)
-        self.compiled = C.compose(self.kernel.name, self.effects, integrator=n.integrator.value)
+        # the wall sensors' stage is structure: a scene without sensors compiles none
+        self.compiled = C.compose(self.kernel.name, self.effects, integrator=n.integrator.value,
+                                  sensors=bool(scene.outputs.sensors))
+        self.sensors = sensors_for([geo.sensor_face(scene.geometry, s)[0] for s in scene.outputs.sensors],
+                                   [s.rate for s in scene.outputs.sensors])
+        self._sensor_rows: list[np.ndarray] = []
         self.prm = self.parameters()
         self._allocate()
         self.t = 0.0
@@ -211,9 +217,31 @@ class Simulation:
         the next dt are carried in ``info``, so successive calls take the same steps as one."""
         self.state, self.back = self.compiled.advance(
             self.state, self.back, self.work, self.grid, self.prm, self.bounds,
-            self.t, t_stop, self.dt_floor, max_steps, self.info, self.res)
+            self.t, t_stop, self.dt_floor, max_steps, self.info, self.res, self.sensors)
         self.t = float(self.info[0])
+        if self.sensors.count[0]:
+            self._sensor_rows.append(self.sensors.rows[:self.sensors.count[0]].copy())
+            self.sensors.count[0] = 0
         return int(self.info[1]), int(self.info[2])
+
+    def sample_sensors(self) -> None:
+        """Sample every sensor now (the compiled loop samples them after each step that reaches
+        their next sample time): the record's first row, at the start of a run."""
+        if self.compiled.sensor_sample is None:
+            return
+        self.sensors.next_t[:] = self.t
+        self.compiled.sensor_sample(self.state, self.work.p, self.work.cell_start, self.grid, self.prm,
+                                    self.sensors, self.t)
+        self._sensor_rows.append(self.sensors.rows[:1].copy())
+        self.sensors.count[0] = 0
+
+    def take_sensor_rows(self) -> np.ndarray:
+        """The sensor rows (t, then each sensor's pressure [Pa], NaN where one was not due) taken
+        since the last call, in time order."""
+        n_cols = self.sensors.interval.size + 1
+        rows = np.concatenate(self._sensor_rows) if self._sensor_rows else np.zeros((0, n_cols))
+        self._sensor_rows = []
+        return rows
 
     PER_PARTICLE = ("x", "y", "vx", "vy", "rho", "m", "kind", "pid", "cell", "vx0", "vy0", "rho0",
                     "p", "ax", "ay", "drho")
@@ -278,10 +306,11 @@ class Simulation:
                           self.stats.max_density_deviation, self.stats.particle_steps])
         tmp = path.with_name(path.name + ".tmp.npz")
         np.savez(tmp, t=np.array(self.t), info=self.info, stats=stats,
-                 volumes=np.array([self.outflow_volume, self.inflow_volume, self.next_pid]), **arrays)
+                 volumes=np.array([self.outflow_volume, self.inflow_volume, self.next_pid]),
+                 sensor_next=self.sensors.next_t, **arrays)
         os.replace(tmp, path)
 
-    CHECKPOINT_ARRAYS = PER_PARTICLE + ("t", "info", "stats", "volumes")
+    CHECKPOINT_ARRAYS = PER_PARTICLE + ("t", "info", "stats", "volumes", "sensor_next")
 
     def load_checkpoint(self, source) -> None:
         """Restore a state saved by :meth:`save_checkpoint`: ``source`` is the ``.npz`` path or
@@ -299,6 +328,7 @@ class Simulation:
         st = d["stats"]
         self.outflow_volume, self.inflow_volume = float(d["volumes"][0]), float(d["volumes"][1])
         self.next_pid = int(d["volumes"][2])
+        self.sensors.next_t[:] = d["sensor_next"]
         self.stats = RunStats(steps=int(st[0]), wall_seconds=float(st[1]), compile_seconds=float(st[2]),
                               t=float(st[3]), dt_min=float(st[4]), dt_max=float(st[5]),
                               max_density_deviation=float(st[6]), particle_steps=float(st[7]))
@@ -405,6 +435,7 @@ class Simulation:
 
     def _run_events(self, stops, observers, progress, received) -> None:
         if self.t == 0.0:
+            self.sample_sensors()
             for ob in observers:
                 ob(self)
         self.last_good = self.snapshot()

@@ -69,6 +69,26 @@ class Fields(NamedTuple):
     vol: np.ndarray
 
 
+class Sensors(NamedTuple):
+    """The wall pressure sensors the compiled time loop samples (:mod:`compare.sensors`): each
+    sensor's face points (``scenes.geometry.SENSOR_POINTS`` per sensor, sensor by sensor), its
+    sampling interval and next sample time, and the rows taken since Python last drained them."""
+    px: np.ndarray         # (K,) face points [m]
+    py: np.ndarray
+    interval: np.ndarray   # (S,) 1 / rate [s]
+    next_t: np.ndarray     # (S,) the next sample time [s]
+    rows: np.ndarray       # (R, S + 1): t, then each sensor's mean pressure [Pa] (NaN: not due)
+    count: np.ndarray      # (1,) int64: rows filled
+
+
+def sensors_for(faces: list[np.ndarray], rates: list[float], rows: int = 4096) -> Sensors:
+    """Sensors of the given faces (points (K_s, 2) each, equal K_s) and rates [Hz]; none: empty."""
+    pts = np.concatenate(faces) if faces else np.zeros((0, 2))
+    return Sensors(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
+                   np.array([1.0 / r for r in rates]), np.zeros(len(rates)),
+                   np.zeros((rows if faces else 1, len(rates) + 1)), np.zeros(1, np.int64))
+
+
 class Grid(NamedTuple):
     origin_x: float      # [m]
     origin_y: float      # [m]

@@ -174,9 +174,14 @@ def test_files_that_are_not_a_scene(tmp_path):
 
 
 def test_force_lets_a_deliberate_user_through():
-    rc, out, err = sphvof("check", "dam_break", "--set", "geometry.walls=[]", "--force")
+    """--force passes water the walls do not hold; a sensor left on a deleted wall is another
+    mistake, which it does not pass (there is no face to sample)."""
+    rc, out, err = sphvof("check", "dam_break", "--set", "geometry.walls=[]", "--set", "outputs.sensors=[]",
+                          "--force")
     assert rc == 0, err
     assert "cost limits" in out
+    rc, out, err = sphvof("check", "dam_break", "--set", "geometry.walls=[]", "--force")
+    assert rc != 0 and "outputs.sensors[0].point" in one_error(err)
 
 
 def test_run_time_warnings_are_printed_and_stored(tmp_path):
