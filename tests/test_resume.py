@@ -51,7 +51,11 @@ def test_killed_run_resumes_to_the_same_result(tmp_path, ARGS):
     assert meta["resumed_at"], "the second run did not resume"
     assert 0.0 < meta["resumed_at"][0] < end
     assert not (tmp_path / ".b.partial").exists()
-    for name in ("sections.csv", "probes.csv", "fronts.csv", "volumes.csv"):
+    names = ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv"]
+    # the dam break's wall sensors: their rows and next sample times go through the checkpoint
+    names += ["sensors.csv"] if (a / "sensors.csv").exists() else []
+    assert ("sensors.csv" in names) == (ARGS is DAM_BREAK)
+    for name in names:
         assert (a / name).read_text() == (b / name).read_text(), name
     last = sorted((a / "particles").glob("*.vtu"))[-1].name
     ma, mb = meshio.read(a / "particles" / last), meshio.read(b / "particles" / last)
