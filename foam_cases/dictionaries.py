@@ -240,8 +240,9 @@ def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
     rows, cell values) and the fronts' rows (horizontal lines through the cell centres of each
     row in the band) as line sets through the kept cells ``keep`` (:func:`line_parts`); the
     probes. Sets and probes write every outputs.sample_interval. The wall sensors: ``p`` on the
-    wall face nearest each of their face points (``scenes.geometry.sensor_face``), every time
-    step (``patchProbes``; :func:`foam_cases.reader.sensor_records` takes each sensor's mean)."""
+    wall face nearest each of their face points (``scenes.geometry.sensor_face``, a quarter cell
+    into the water), every time step (``patchProbes``; :func:`foam_cases.reader.sensor_records`
+    takes each sensor's mean)."""
     o, z = scene.outputs, 0.5 * dz
     every = {"writeControl": "adjustableRunTime", "writeInterval": o.sample_interval}
     fos: dict = {
@@ -277,7 +278,11 @@ def function_objects(scene: Scene, grid: Grid, keep: np.ndarray, dz: float,
                         "sets": sets,   # v1912 reads a list of (name, dict)
                         **every}
     if o.sensors and wall_patches:
-        pts = [[float(x), float(y), z] for s in o.sensors for x, y in geo.sensor_face(scene.geometry, s)[0]]
+        # a quarter cell off the face into the water: the nearest wall face is the wetted one
+        # (a plate has a face on each side)
+        off = 0.25 * min(grid.hx, float(np.min(grid.dy)))
+        pts = [[float(x + off * n[0]), float(y + off * n[1]), z] for s in o.sensors
+               for face, n in [geo.sensor_face(scene.geometry, s)] for x, y in face]
         fos[SENSORS_FO] = {"type": "patchProbes", "libs": v1912.SAMPLING_LIBS, "patches": list(wall_patches),
                            "fields": ["p"], "probeLocations": pts,
                            "writeControl": "timeStep", "writeInterval": 1}

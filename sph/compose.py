@@ -267,7 +267,8 @@ def sensors_due(sn, t):
 def sensor_sample(s, p, cell_start, grid, prm, sn, t):
     """One row of ``sn.rows`` at t: each due sensor's mean over its face points of the
     Shepard-normalised water pressure sum_j p_j V_j W / sum_j V_j W (fluid and buffer particles
-    within the support; a point with none reads 0, the atmosphere), NaN for a sensor not due;
+    within the support on the face's water side, which a plate thinner than the support has on
+    both; a point with none reads 0, the atmosphere), NaN for a sensor not due;
     each due sensor's next sample time is then the first multiple of its interval after t."""
     row = sn.count[0]
     rows = sn.rows
@@ -290,6 +291,8 @@ def sensor_sample(s, p, cell_start, grid, prm, sn, t):
         for q in range(k * n_pts, (k + 1) * n_pts):
             pxq = sn.px[q]
             pyq = sn.py[q]
+            nxq = sn.nx[q]
+            nyq = sn.ny[q]
             cxq, cyq = cell_of(pxq, pyq, grid)
             cy_lo, cy_hi, cx_lo, cx_hi = stencil(cxq, cyq, grid)
             sw = 0.0
@@ -303,7 +306,7 @@ def sensor_sample(s, p, cell_start, grid, prm, sn, t):
                     dxq = pxq - x[j]
                     dyq = pyq - y[j]
                     r2 = dxq * dxq + dyq * dyq
-                    if r2 >= support2:
+                    if r2 >= support2 or dxq * nxq + dyq * nyq > 0.0:
                         continue
                     vw = m[j] / rho[j] * w_norm * kernel_w(np.sqrt(r2) * inv_h)
                     sw += vw

@@ -122,7 +122,7 @@ class Simulation:
         # the wall sensors' stage is structure: a scene without sensors compiles none
         self.compiled = C.compose(self.kernel.name, self.effects, integrator=n.integrator.value,
                                   sensors=bool(scene.outputs.sensors))
-        self.sensors = sensors_for([geo.sensor_face(scene.geometry, s)[0] for s in scene.outputs.sensors],
+        self.sensors = sensors_for([geo.sensor_face(scene.geometry, s) for s in scene.outputs.sensors],
                                    [s.rate for s in scene.outputs.sensors])
         self._sensor_rows: list[np.ndarray] = []
         self.prm = self.parameters()

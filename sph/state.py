@@ -75,16 +75,21 @@ class Sensors(NamedTuple):
     sampling interval and next sample time, and the rows taken since Python last drained them."""
     px: np.ndarray         # (K,) face points [m]
     py: np.ndarray
+    nx: np.ndarray         # (K,) the face's normal into the water: only water on that side counts
+    ny: np.ndarray
     interval: np.ndarray   # (S,) 1 / rate [s]
     next_t: np.ndarray     # (S,) the next sample time [s]
     rows: np.ndarray       # (R, S + 1): t, then each sensor's mean pressure [Pa] (NaN: not due)
     count: np.ndarray      # (1,) int64: rows filled
 
 
-def sensors_for(faces: list[np.ndarray], rates: list[float], rows: int = 4096) -> Sensors:
-    """Sensors of the given faces (points (K_s, 2) each, equal K_s) and rates [Hz]; none: empty."""
-    pts = np.concatenate(faces) if faces else np.zeros((0, 2))
+def sensors_for(faces: list[tuple[np.ndarray, np.ndarray]], rates: list[float], rows: int = 4096) -> Sensors:
+    """Sensors of the given faces ((points (K_s, 2), normal (2,)) each, equal K_s, as
+    ``scenes.geometry.sensor_face`` gives them) and rates [Hz]; none: empty."""
+    pts = np.concatenate([f for f, _ in faces]) if faces else np.zeros((0, 2))
+    nrm = np.concatenate([np.tile(n, (len(f), 1)) for f, n in faces]) if faces else np.zeros((0, 2))
     return Sensors(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
+                   np.ascontiguousarray(nrm[:, 0]), np.ascontiguousarray(nrm[:, 1]),
                    np.array([1.0 / r for r in rates]), np.zeros(len(rates)),
                    np.zeros((rows if faces else 1, len(rates) + 1)), np.zeros(1, np.int64))
 

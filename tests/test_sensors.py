@@ -140,5 +140,6 @@ def test_foam_sensor_function_object_is_patch_probes_on_the_walls():
     assert fo["type"] == "patchProbes" and fo["patches"] == ["tank"] and fo["fields"] == ["p"]
     assert (fo["writeControl"], fo["writeInterval"]) == ("timeStep", 1)
     want = np.concatenate([geo.sensor_face(scene.geometry, s)[0] for s in scene.outputs.sensors])
-    assert np.allclose(np.array(fo["probeLocations"])[:, :2], want)
+    off = np.array(fo["probeLocations"])[:, :2] - want
+    assert np.allclose(off, [-0.25 * st.grid.hx, 0.0])      # into the water, off the right wall
     assert d.SENSORS_FO not in d.function_objects(scene, st.grid, st.keep, 0.005, ("atmosphere",))
