@@ -45,6 +45,11 @@ def test_levels_record_cost_and_error(tiny):
         assert 50 < r["peak_rss_mb"] < 4000                       # a Python + numba process
         assert 0 < r["e_exp"] < 0.5                               # vs Martin & Moyce (height, tau <= 1.6)
     assert rows[-1]["e_self"] == 0.0
+    # the right-wall sensor: by 0.1 s the surge is still far from the wall (the front at about
+    # 0.3 m of 0.584 m), so no level records an impact; its convergence rows are there
+    assert all(r["sensor_peak"] != r["sensor_peak"] for r in rows)
+    assert {c["quantity"] for c in first["convergence"]} >= {"right_wall_16mm peak [Pa]",
+                                                             "right_wall_16mm impulse [Pa s]"}
     assert (root / "study" / "pareto.png").stat().st_size > 10_000
     assert "| sph | 2 | 8 |" in (root / "study" / "cost.md").read_text()
 

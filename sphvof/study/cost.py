@@ -17,9 +17,13 @@ steps and peak memory, and its error:
 The series are the scene's first front band and the depth at its first section (for the dam
 break: the surge and the residual column).
 
+With wall sensors (``[[outputs.sensors]]``) every level also records its first sensor's impact
+peak and impulse (compare.sensors.impact_metrics, each record's own event), so that the table
+shows whether wall loads converge with refinement.
+
 From the three finest levels the observed order p and Roache's GCI of two scalars (the front
-position at ``FRONT_T`` and the column height at ``HEIGHT_T``, :mod:`.convergence`), and the
-least-squares slope of log e_self against log h. The Pareto chart plots e_exp (or e_other
+position at ``FRONT_T`` and the column height at ``HEIGHT_T``, :mod:`.convergence`), and of the
+first sensor's peak and impulse, and the least-squares slope of log e_self against log h. The Pareto chart plots e_exp (or e_other
 where the scene has no experiment) against the run's wall time (``run_wall_s``: the solver call
 as ``sphvof run`` makes it, SPH compilation and output included, VOF meshing included).
 A point is Pareto-optimal when no other run of the study is both faster and more accurate.
@@ -176,6 +180,24 @@ def _sph_series(run: Path, scene) -> dict:
     return {"t": t, "front": front, "height": np.array([depth.get(v, np.nan) for v in t])}
 
 
+def sensor_metrics(result: dict, scene) -> dict:
+    """The first wall sensor's impact peak [Pa] and impulse [Pa s] of a run (NaN without one)."""
+    out = {"sensor_peak": math.nan, "sensor_impulse": math.nan}
+    if not scene.outputs.sensors:
+        return out
+    from compare.sensors import impact_metrics, read_foam_sensors, read_sph_sensors
+    run = Path(result["folder"]) / "run"
+    name = scene.outputs.sensors[0].name
+    try:
+        rec = read_sph_sensors(run) if result["solver"] == "sph" else read_foam_sensors(run, scene)
+    except (OSError, ValueError):
+        return out
+    if name in rec:
+        m = impact_metrics(rec[name].t, rec[name].p)
+        out = {"sensor_peak": m["peak"], "sensor_impulse": m["impulse"]}
+    return out
+
+
 def exp_error(s: dict | None, scene) -> dict:
     """e_exp and the largest deviations against the experiment of the scene's kind (module
     docstring); NaN where the kind has no experiment or the scene lacks what it needs."""
@@ -242,7 +264,7 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
         other = next((o for o in plan.solvers if o != solver), None)
         for k, r in enumerate(rs):
             s = series[r["key"]]
-            row = _row(r, solver, k, scene, s)
+            row = _row(r, solver, k, scene, s) | sensor_metrics(r, scene)
             row["e_self"] = series_error(s, finest[solver]) if k < len(rs) - 1 else 0.0
             row["e_other"] = series_error(s, finest[other]) if other else math.nan
             rows.append(row)
@@ -253,6 +275,14 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
                 oo = observed_order(f[-1], f[-2], f[-3], r=h[-2] / h[-1])
                 conv.append({"method": solver, "quantity": f"{q}(t = {t:g} s) [m]",
                              "h_fine": h[-1], **oo})
+        if scene.outputs.sensors:
+            mine = [rw for rw in rows if rw["method"] == solver]
+            for key, what in (("sensor_peak", "peak [Pa]"), ("sensor_impulse", "impulse [Pa s]")):
+                f = [rw[key] for rw in mine]
+                if len(f) >= 3:
+                    oo = observed_order(f[-1], f[-2], f[-3], r=h[-2] / h[-1])
+                    conv.append({"method": solver, "h_fine": h[-1], **oo,
+                                 "quantity": f"{scene.outputs.sensors[0].name} {what}"})
         es = [rw["e_self"] for rw in rows if rw["method"] == solver][:-1]
         conv.append({"method": solver, "quantity": "slope of log e_self vs log h", "h_fine": h[-1],
                      "p": slope_order(h[:-1], es), "kind": "least squares",
@@ -261,7 +291,7 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
     opts = []
     for r in option_results:
         s = series[r["key"]]
-        row = _row(r, "sph", None, scene, s)
+        row = _row(r, "sph", None, scene, s) | sensor_metrics(r, scene)
         row["option"] = r["label"].removeprefix("option: ")
         row["e_other"] = series_error(s, finest.get("foam")) if "foam" in plan.solvers else math.nan
         opts.append(row)
@@ -287,6 +317,7 @@ LEVEL_COLS = [("method", "method", "{}"), ("level", "level", "{}"), ("resolution
               ("front_dev_max", "front max dev", "{:.1%}"),
               ("front_dev_max_delayed", "front max dev, delayed", "{:.1%}"),
               ("height_dev_max", "height max dev", "{:.1%}"),
+              ("sensor_peak", "sensor peak [Pa]", "{:.4g}"), ("sensor_impulse", "sensor impulse [Pa s]", "{:.4g}"),
               ("e_exp", "e_exp", "{:.3f}"), ("e_self", "e_self", "{:.3f}"), ("e_other", "e_other", "{:.3f}"),
               ("pareto", "Pareto", "{}"), ("status", "status", "{}")]
 OPTION_COLS = [("option", "option", "{}")] + [c for c in LEVEL_COLS if c[0] not in ("method", "level", "e_self")]
