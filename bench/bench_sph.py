@@ -349,6 +349,12 @@ def main() -> None:
         r = measure(without, args.steps)
         ratios[name] = ref["seconds_per_step"] / r["seconds_per_step"]
         print(f"with/without {name:<30} time per step ratio {ratios[name]:.3f}", flush=True)
+    for name in DEFAULTS.get("extra_effects", []):
+        with_it = load_scene(args.scene, preset=args.preset,
+                             overrides=[f"numerics.dx={args.effect_dx}", f"effects.{name}={{}}"])
+        r = measure(with_it, args.steps)
+        ratios[name] = r["seconds_per_step"] / ref["seconds_per_step"]
+        print(f"with/without {name:<30} time per step ratio {ratios[name]:.3f} (added to the preset)", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"threads": numba.get_num_threads(), "scene": args.scene, "preset": args.preset,

@@ -27,7 +27,7 @@ The module holds, for that structure only:
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
   [sinks]; evaluation; guards; [the wall sensors due: ``sensor_sample``, only in a scene with
-  ``[[outputs.sensors]]``].
+  ``[[outputs.sensors]]``]; [particle shifting: ``shift_loop``, only with a shifting effect].
 
 Parameter values live in the float64 vector ``prm`` (common slots in :mod:`sph.effects.base`,
 then each effect's own), so a parameter sweep never recompiles.
@@ -319,8 +319,31 @@ def sensor_sample(s, p, cell_start, grid, prm, sn, t):
     sn.count[0] = row + 1'''
 
 
+_SHIFT = '''@njit(parallel=True, fastmath=FASTMATH, cache=True)
+def shift_loop(s, cell, cell_start, grid, w, prm, dt):
+    """Particle shifting: each fluid particle's displacement from its neighbour sums
+    (``shift_sum``, the effect's pair function over the full stencil) and the effect's particle
+    function into ``w.shift``, then every position moved by it (after the sums: a particle's
+    neighbours are read where the step left them)."""
+    kind = s.kind
+    x = s.x
+    y = s.y
+    sh = w.shift
+    for i in prange(kind.size):
+        dx_i = 0.0
+        dy_i = 0.0
+        if kind[i] == FLUID:
+            g1, g2, g3 = shift_sum(i, s, cell, cell_start, grid, prm)
+            dx_i, dy_i = shift_particle(i, s, prm, g1, g2, g3, dt)
+        sh[i, 0] = dx_i
+        sh[i, 1] = dy_i
+    for i in prange(kind.size):
+        x[i] += sh[i, 0]
+        y[i] += sh[i, 1]'''
+
+
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool,
-           with_sensors: bool = False) -> list[str]:
+           with_sensors: bool = False, with_shift: bool = False) -> list[str]:
     wall_one = ("                        elif ka == WALL:\n"
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
@@ -514,6 +537,11 @@ def evaluate(s, back, w, grid, prm):
                     "            sensor_sample(s, w.p, w.cell_start, grid, prm, sensors, t)\n") if with_sensors else ""
     if with_sensors:
         out.append(_SENSORS)
+    shift_stage = ("        # 6. particle shifting: the fluid down its concentration gradient\n"
+                   "        shift_loop(Fields(s.x, s.y, s.vx, s.vy, s.rho, w.p, s.m, s.kind, w.p_rho2, w.vol),\n"
+                   "                   s.cell, w.cell_start, grid, w, prm, dt)\n") if with_shift else ""
+    if with_shift:
+        out.append(_SHIFT)
     out.append(f'''@njit(cache=True)
 def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, res, sensors):
     """Advance from t to t_stop (or until a guard trips{sensor_doc}). info on return: [t, steps, code,
@@ -567,7 +595,7 @@ def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, r
                 val = res[c, 5]
         if code != 0:
             break
-{sensor_stage}    info[0] = t
+{sensor_stage}{shift_stage}    info[0] = t
     info[1] = steps
     info[2] = code
     info[3] = who
@@ -608,7 +636,7 @@ def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str
     def fns(e):
         return tuple(None if f is None else _qualified(f) for f in
                      (e.fluid_pair, e.fluid_pair_both, e.wall_pair, e.fluid_particle, e.fluid_sink, e.eos,
-                      e.summation))
+                      e.summation, e.shift_pair, e.shift_particle))
     return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator, sensors)
 
 
@@ -622,7 +650,7 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
     offsets, off = {}, N_COMMON
     calls: dict[str, list] = {"fluid_pair": [], "wall_pair": [], "fluid_particle": [], "fluid_sink": []}
     both: list[tuple[str, str | None, int]] = []
-    eos = summation = None
+    eos = summation = shift = None
     for e in effects:
         offsets[e.name] = off
         for hook, lst in calls.items():
@@ -637,6 +665,8 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
             eos = src.use(e.eos, "eos")
         if e.summation is not None:
             summation = (src.use(e.summation, "summation_pair"), off)
+        if e.shift_pair is not None:
+            shift = (src.use(e.shift_pair, "shift_pair"), src.use(e.shift_particle, "shift_law"), off)
         off += len(e.slots)
     if eos is None:
         raise ValueError("no effect provides the equation of state (role equation_of_state)")
@@ -648,8 +678,14 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
     if summation:
         src.chain("summation_body", PAIR_ARGS, [summation])
         src.parts.append(_neighbour_sum("summation_sum", "summation_body"))
+    if shift:
+        src.chain("shift_body", PAIR_ARGS, [shift[::2]])
+        src.parts.append(_neighbour_sum("shift_sum", "shift_body"))
+        src.parts.append("@njit(inline=\"always\", fastmath=FASTMATH)\n"
+                         "def shift_particle(i, s, prm, g1, g2, g3, dt):\n"
+                         f"    return {shift[1]}(i, s, prm, {shift[2]}, g1, g2, g3, dt)")
     src.parts += _loops(bool(calls["wall_pair"]), summation is not None, bool(calls["fluid_sink"]),
-                        integrator == "symplectic", sensors)
+                        integrator == "symplectic", sensors, shift is not None)
     doc = ("Composed SPH loops (generated by sph.compose; do not edit).\n\n"
            f"kernel {kernel_name}; integrator {integrator}; {'wall sensors; ' if sensors else ''}"
            "effects in order, with their slot offsets:\n"

@@ -117,6 +117,7 @@ class Simulation:
         n = scene.numerics
         self.kernel = KERNELS[n.kernel.value]
         self.effects = build_effects(scene)
+        self.shifting = any(e.shift_pair is not None for e in self.effects)
         self.particles: Particles = make_particles(scene, self.effects)
         self.num = derive(scene, self.particles, effects=self.effects)
         # the wall sensors' stage is structure: a scene without sensors compiles none
@@ -181,7 +182,7 @@ class Simulation:
         self.next_pid = int(pa.pid.max()) + 1 if n else 0
         self.grid = grid_for(G.wall_box(self.scene), pa.x, pa.y, self.num.support)
         # one cell past the grid: the sink of removed particles (neighbours.compute_cells)
-        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy)
+        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy, shifting=self.shifting)
         self.bounds = G.bounds_for(self.scene, self.num.support)
 
     # the state's and the evaluation's arrays by name (cell-sorted; they change order every step)
@@ -253,7 +254,7 @@ class Simulation:
         n = self.state.x.size
         self.back = empty_state(n)
         self.work = work_arrays(n, self.grid.ncx * self.grid.ncy, self.work.acc.shape[0],
-                                *(arrays[name] for name in ("p", "ax", "ay", "drho")))
+                                *(arrays[name] for name in ("p", "ax", "ay", "drho")), shifting=self.shifting)
 
     def _arrays(self) -> dict:
         return {name: getattr(self, name) for name in self.PER_PARTICLE}

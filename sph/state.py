@@ -52,6 +52,7 @@ class Work(NamedTuple):
     acc: np.ndarray          # (chunks, n, 3): each force-loop chunk's pair sums (ax, ay, drho)
     p_rho2: np.ndarray       # p / rho^2, with p (the EOS stage): the pressure gradient's terms
     vol: np.ndarray          # m / rho: the volume V_j of the diffusion terms
+    shift: np.ndarray        # (n, 2) the particle shifting's displacements [m]; (0, 2) without one
 
 
 class Fields(NamedTuple):
@@ -137,10 +138,11 @@ def fields_from(x, y, vx, vy, rho, p, m, kind) -> Fields:
 
 
 def work_arrays(n: int, n_cells: int, chunks: int | None = None, p=None, ax=None, ay=None,
-                drho=None) -> Work:
+                drho=None, shifting: bool = False) -> Work:
     """A Work for n particles and a cell list of n_cells cells (plus the sink cell and the end),
-    zeroed or from given p, ax, ay, drho."""
+    zeroed or from given p, ax, ay, drho; the shifting's displacements only with ``shifting``."""
     def arr(a):
         return np.zeros(n) if a is None else np.ascontiguousarray(a, float)
     return Work(arr(p), arr(ax), arr(ay), arr(drho), np.zeros(n_cells + 2, np.int64),
-                np.zeros(n, np.int64), force_accumulators(n, chunks), np.zeros(n), np.zeros(n))
+                np.zeros(n, np.int64), force_accumulators(n, chunks), np.zeros(n), np.zeros(n),
+                np.zeros((n if shifting else 0, 2)))

@@ -269,3 +269,57 @@ def test_shared_pair_forms_equal_the_one_sided_terms_from_each_end(disturbed, ex
         assert worst <= 1e-12 * biggest, (e.name, worst, biggest)
         checked.add(e.name)
     assert {"tait_eos", "continuity_density"} <= checked and len(checked) == 4, checked
+
+
+def _shift(sim, dt):
+    """One shifting pass of the composed loop on the current (evaluated) state: the
+    displacements it applied."""
+    from sph.state import fields
+    x0, y0 = sim.x.copy(), sim.y.copy()
+    sim.compiled.module.shift_loop(fields(sim.state, sim.work), sim.state.cell, sim.work.cell_start,
+                                   sim.grid, sim.work, sim.prm, dt)
+    return sim.x - x0, sim.y - y0
+
+
+def test_shifting_leaves_a_regular_lattice_and_the_free_surface_in_place():
+    """A block of uniform density moving at 1 m/s on its lattice: inside, grad C = 0 by symmetry,
+    so nothing moves (to round-off, 1e-12 dx); the particles whose div r is below the threshold
+    (the edges, the free surface) keep their place exactly; velocities, densities and masses
+    are untouched."""
+    sim = Simulation(scene_from_dict(block_scene(BASE | {"particle_shifting": {}}, n=16), force=True))
+    sim.vx[:] = 1.0
+    sim.rho[:] = 1000.0
+    sim.evaluate()
+    before = {k: getattr(sim, k).copy() for k in ("vx", "vy", "rho", "m")}
+    dx, dy = _shift(sim, 1e-4)
+    d = sim.num.dx
+    h, kern = sim.num.h, sim.kernel
+    inner = (sim.x > 3 * h) & (sim.x < 16 * d - 3 * h) & (sim.y > 3 * h) & (sim.y < 16 * d - 3 * h)
+    assert inner.sum() > 20 and np.abs(np.hypot(dx, dy)[inner]).max() < 1e-12 * d
+    edge = (sim.x < 0.6 * d) | (sim.y < 0.6 * d)
+    assert np.all(dx[edge] == 0.0) and np.all(dy[edge] == 0.0)
+    for k, v in before.items():
+        assert np.array_equal(getattr(sim, k), v), k
+
+
+def test_shifting_reduces_disorder(disturbed):
+    """On a disturbed block the shift moves particles down their concentration gradient: the
+    interior's mean |grad C| falls after one pass (its equation: delta r = -A h |v| dt grad C,
+    a first-order step of the diffusion of C)."""
+    from sph.state import fields
+    sim = disturbed(BASE | {"particle_shifting": {}})
+    sim.vx[:] = 1.0
+    sim.vy[:] = 0.0
+
+    def mean_grad_c():
+        sim.evaluate()
+        s = fields(sim.state, sim.work)
+        inner = [i for i in range(sim.x.size)
+                 if 0.02 < sim.x[i] < 0.06 and 0.02 < sim.y[i] < 0.06]
+        g = [sim.compiled.module.shift_sum(i, s, sim.state.cell, sim.work.cell_start, sim.grid, sim.prm)
+             for i in inner]
+        return float(np.mean([np.hypot(a, b) for a, b, _ in g]))
+
+    g0 = mean_grad_c()
+    _shift(sim, 2e-3)
+    assert mean_grad_c() < 0.8 * g0

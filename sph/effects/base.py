@@ -72,6 +72,7 @@ ROLES = {
     "density": ("exactly one", "a particle's density is either summed or evolved, not both"),
     "density_diffusion": ("at most one", "two diffusion terms would both act on the density"),
     "wall_model": ("one when the scene has walls", "wall particles are laid by exactly one model"),
+    "particle_shifting": ("at most one", "two shifting laws would both move the particles"),
 }
 
 
@@ -126,6 +127,11 @@ class Effect:
     wall_pair: Optional[Callable] = None
     fluid_particle: Optional[Callable] = None
     fluid_sink: Optional[Callable] = None
+    # role particle_shifting: a pair function whose three sums (over every neighbour of a fluid
+    # particle) ``shift_particle(i, s, prm, off, sum1, sum2, sum3, dt) -> (dx, dy)`` turns
+    # into the particle's displacement after the step (sph.effects.shifting)
+    shift_pair: Optional[Callable] = None
+    shift_particle: Optional[Callable] = None
     eos: Optional[Callable] = None            # role equation_of_state
     summation: Optional[Callable] = None      # a pair function whose drho is m_j W_ij: rho = sum
     particle_mass: Optional[Callable[[Any, Any, float], float]] = None  # (scene, kernel, h) -> kg/m
@@ -139,7 +145,8 @@ class Effect:
 
     def compiled_functions(self) -> tuple[Callable, ...]:
         return tuple(f for f in (self.fluid_pair, self.fluid_pair_both, self.wall_pair, self.fluid_particle,
-                                 self.fluid_sink, self.eos, self.summation) if f is not None)
+                                 self.fluid_sink, self.shift_pair, self.shift_particle, self.eos,
+                                 self.summation) if f is not None)
 
 
 @dataclass(frozen=True)
