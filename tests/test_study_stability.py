@@ -76,3 +76,40 @@ def test_full_suite(tmp_path):
         if r["verdict"] == "SKIP":
             continue
         assert r["verdict"] == "PASS", (name, r["checks"])
+
+
+# ----------------------------------------------------------------------------------------------
+# cases with a grid (a dam-break sweep)
+def test_sweep_grid_is_checked(tmp_path):
+    from scenes import SceneError
+    from sphvof.study.stability import cases
+    base = ('[[case]]\nname = "s {W:g} {dx_mm:g}"\nkind = "sph"\nwhat = "{W:g}"\ncollapse_factor = 2.3\n'
+            'surge_factor = 3.6\nwall_factor = 5.0\nsurge_section = "column"\n'
+            '[[case.runs]]\nscene = "dam_break"\nset = ["numerics.end_time={end_time}"]\n')
+    f = tmp_path / "c.toml"
+    f.write_text(base.replace('surge_section', 'grid = [{ W = 0.1, H = 0.1, L = 0.3, dx = { full = [0.02, 0.013] } }]\n'
+                              'surge_section'))
+    cs = cases(False, path=f)
+    assert [c.name for c in cs] == ["s 0.1 20", "s 0.1 13"] and cases(True, path=f) == []
+    assert cs[1].specs[0].resolved().numerics.end_time == cs[1].extra["grid"]["end_time"]
+    for bad in ('grid = [{ W = 0.1, H = 0.1, dx = 0.01 }]', 'grid = [{ W = 0.4, H = 0.1, L = 0.3, dx = 0.01 }]'):
+        f.write_text(base.replace('surge_section', bad + '\nsurge_section'))
+        with pytest.raises(SceneError, match="grid"):
+            cases(False, path=f)
+    f.write_text(base.replace('surge_factor = 3.6', '').replace(
+        'surge_section', 'grid = [{ W = 0.1, H = 0.1, L = 0.3, dx = 0.02 }]\nsurge_section'))
+    with pytest.raises(SceneError, match="surge_factor"):
+        cases(False, path=f)
+
+
+def test_surge_return_from_the_left_section(tmp_path):
+    import math
+    from sphvof.study.stability import surge_return
+    rows = ["t,section,x,depth,mean_u,max_u,q"]
+    depth = [0.3, 0.25, 0.2, 0.15, 0.12, 0.11, 0.115, 0.13, 0.2]     # drains, then the surge is back
+    for k, d in enumerate(depth):
+        rows += [f"{0.1 * k:g},column,0.004,{d},0,0,0", f"{0.1 * k:g},edge,0.3,0.9,0,0,0"]
+    (tmp_path / "sections.csv").write_text("\n".join(rows) + "\n")
+    assert surge_return(tmp_path, "column", 0.3) == pytest.approx(0.7)     # 0.13 - 0.11 > 0.05 x 0.3
+    assert math.isnan(surge_return(tmp_path, "edge", 0.3))
+    assert math.isnan(surge_return(tmp_path / "none", "column", 0.3))

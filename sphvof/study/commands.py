@@ -59,6 +59,8 @@ def add_parser(subparsers) -> None:
                                    "and figures.")
     p.add_argument("--quick", action="store_true", help="the low-resolution subset (about a minute)")
     p.add_argument("--out", default=None, help="suite folder (default runs/study/stability[_quick])")
+    p.add_argument("--only", default=None, metavar="TEXT",
+                   help="only the cases whose name contains TEXT (case-insensitive), e.g. 'dam break sweep'")
     _common(p)
     p.set_defaults(func=cmd_stability)
 
@@ -102,7 +104,7 @@ def cmd_stability(args) -> int:
     t0 = time.perf_counter()
     out = Path(args.out) if args.out else Path("runs") / "study" / ("stability_quick" if args.quick else "stability")
     s = run_suite(out, Path(args.cache), quick=args.quick, scheduler=args.scheduler, workers=args.workers,
-                  quiet=args.quiet)
+                  quiet=args.quiet, only=args.only)
     if not args.quiet:
         print(markdown(s["rows"], COLS))
         n_fail = sum(r["verdict"] == "FAIL" for r in s["rows"])

@@ -19,7 +19,11 @@ Every SPH case is checked from what the solver wrote (its VTU frames, ``last_goo
                Tait fluid's elastic energy per unit mass (zero at rho0), never exceeds E(0) by
                more than 1e-4 M g H (M the water's mass, H its depth): water at rest can only
                lose energy (the mechanical part alone trades with the elastic one as the tank
-               settles).
+               settles);
+- surge return (the dam-break sweep) the surge's second wall impact happened before the run's end:
+               the depth at the left-wall section (``surge_section``) rises 5 % of the column's
+               height H above its lowest value so far, when the wave reflected from the right wall
+               arrives back at the left one (:func:`surge_return`).
 
 Cases where the solver is expected to stop (dt far above the stable limit) pass when the run
 either completes with every criterion met or stops with a diagnosis (``SimulationUnstable``:
@@ -57,9 +61,10 @@ class Case:
     extra: dict = field(default_factory=dict)
 
 
-def cases(quick: bool, path: Path = CASES) -> list[Case]:
+def cases(quick: bool, path: Path = CASES, only: str | None = None) -> list[Case]:
     """The suite of ``path`` (stability_cases.toml: its header says what a case holds);
-    ``quick`` = the low-resolution subset of the default test suite."""
+    ``quick`` = the low-resolution subset of the default test suite; ``only``: the cases whose
+    name contains it (case-insensitive)."""
     import tomllib
 
     from scenes import SceneError
@@ -73,8 +78,45 @@ def cases(quick: bool, path: Path = CASES) -> list[Case]:
         where = f"{Path(path).name}: case[{i}]"
         if c.get("kind") not in KINDS:
             raise SceneError(f"{where}.kind: {c.get('kind')!r}; allowed: {', '.join(KINDS)}")
-        for factor in c.get("factors", [None]):
-            out.append(_case(c, quick, factor, where))
+        for g in _grid(c, quick, where):
+            for factor in c.get("factors", [None]):
+                out.append(_case(c, quick, factor, where, g))
+    if only is not None:
+        out = [c for c in out if only.lower() in c.name.lower()]
+    return out
+
+
+GRID_KEYS = {"W", "H", "L", "dx"}
+
+
+def _grid(c: dict, quick: bool, where: str) -> list[dict | None]:
+    """A case with ``grid`` (a dam break's column W x H in a tank L long, and its dx levels): the
+    values of each of its runs (W, H, L, aspect = H/W, wall = wall_factor H, dx, and end_time =
+    collapse_factor sqrt(H/g) + surge_factor (2 L - W) / (2 sqrt(g H)), g of the case's scene),
+    one per dx of the suite (a grid row without dx levels in this suite gives none); ``[None]``
+    for a case without."""
+    if "grid" not in c:
+        return [None]
+    from scenes import SceneError, load_scene
+    for k in ("collapse_factor", "surge_factor", "wall_factor"):
+        if not isinstance(c.get(k), (int, float)) or c[k] < 0 or (k != "collapse_factor" and c[k] == 0):
+            raise SceneError(f"{where}.{k}: {c.get(k)!r}; allowed: a positive number "
+                             f"({'or 0, ' if k == 'collapse_factor' else ''}a case with grid needs it)")
+    g = math.hypot(*load_scene(c["runs"][0]["scene"], preset=c["runs"][0].get("preset")).fluid.g)
+    out = []
+    for k, row in enumerate(c["grid"]):
+        key = f"{where}.grid[{k}]"
+        if set(row) != GRID_KEYS:
+            raise SceneError(f"{key}: keys {sorted(row)}; allowed: exactly {', '.join(sorted(GRID_KEYS))}")
+        W, H, L = (float(row[x]) for x in ("W", "H", "L"))
+        if not 0 < W < L or H <= 0:
+            raise SceneError(f"{key}: W = {W:g}, H = {H:g}, L = {L:g}; allowed: 0 < W < L, H > 0")
+        levels = _choice(row["dx"], quick, f"{key}.dx")
+        levels = [] if levels is None else (levels if isinstance(levels, list) else [levels])
+        for dx in levels:
+            out.append({"W": W, "H": H, "L": L, "aspect": H / W, "wall": c["wall_factor"] * H, "dx": float(dx),
+                        "end_time": round(c["collapse_factor"] * math.sqrt(H / g)
+                                          + c["surge_factor"] * (2 * L - W) / (2 * math.sqrt(g * H)), 3)})
     return out
 
 
@@ -89,10 +131,11 @@ def _choice(value, quick: bool, key: str):
     return value
 
 
-def _case(c: dict, quick: bool, factor, where: str) -> Case:
+def _case(c: dict, quick: bool, factor, where: str, grid: dict | None = None) -> Case:
     from scenes import SceneError, builtin_names, load_scene
     from sph.numerics import derive
-    name = c["name"].format(factor=factor)
+    grid = grid or {}
+    name = c["name"].format(factor=factor, **grid, dx_mm=grid.get("dx", 0.0) * 1000)
     runs = c.get("runs", [])
     if not runs:
         raise SceneError(f"{where}: no [[case.runs]]; allowed: one or more runs")
@@ -108,13 +151,14 @@ def _case(c: dict, quick: bool, factor, where: str) -> Case:
         if solver not in ("sph", "foam"):
             raise SceneError(f"{key}.solver: {solver!r}; allowed: sph, foam")
         base = load_scene(r["scene"], preset=r.get("preset"))
-        res = _choice(r.get("dx" if solver == "sph" else "cell"), quick, key)
+        res = grid.get("dx") or _choice(r.get("dx" if solver == "sph" else "cell"), quick, key)
         if res is None and "dx_scale" in r:
             res = base.numerics.dx * _choice(r["dx_scale"], quick, f"{key}.dx_scale")
         if res is None:
             raise SceneError(f"{key}: no resolution; allowed: dx (SPH) or cell (VOF) in metres, or dx_scale")
-        end = _choice(r.get("end_time"), quick, f"{key}.end_time") or base.numerics.end_time
-        v = {"scene": r["scene"], "dx": res, "dx_mm": res * 1000, "cell": res, "cell_mm": res * 1000,
+        end = (grid.get("end_time") or _choice(r.get("end_time"), quick, f"{key}.end_time")
+               or base.numerics.end_time)
+        v = {**grid, "scene": r["scene"], "dx": res, "dx_mm": res * 1000, "cell": res, "cell_mm": res * 1000,
              "end_time": end, "factor": factor}
         if factor is not None:
             # the acoustic limit of derive() at this dx, before the run's own overrides
@@ -127,9 +171,11 @@ def _case(c: dict, quick: bool, factor, where: str) -> Case:
         # needs a main thread
         specs.append(RunSpec(solver, r["scene"], res, r.get("preset"), ov, label=r.get("label", "").format(**v),
                              isolate=solver == "foam"))
-    extra = {k: c[k] for k in ("energy", "jet") if k in c}
+    extra = {k: c[k] for k in ("energy", "jet", "surge_section") if k in c}
     if factor is not None:
         extra["factor"] = factor
+    if grid:
+        extra["grid"] = {k: grid[k] for k in ("W", "H", "L", "aspect", "wall", "dx", "end_time")}
     return Case(name, c["what"].format(**values), specs, c["kind"], extra=extra)
 
 
@@ -150,6 +196,26 @@ def frames(run: Path) -> list[dict]:
         d["t"] = float(t)
         out.append(d)
     return out
+
+
+def surge_return(run: Path, section: str, height: float, rise: float = 0.05) -> float:
+    """The time the surge reflected from the right wall arrives back at the left one: the first
+    time the depth at ``section`` (next to the left wall) exceeds its lowest value so far by
+    ``rise`` x ``height``; NaN when it never does (the run ended before, or has no such section)."""
+    import csv as _csv
+    f = Path(run) / "sections.csv"
+    if not f.is_file():
+        return math.nan
+    with open(f, newline="") as fh:
+        rows = [(float(r["t"]), float(r["depth"])) for r in _csv.DictReader(fh) if r["section"] == section]
+    low = math.inf
+    for t, d in rows:
+        if not math.isfinite(d):
+            continue
+        low = min(low, d)
+        if d - low > rise * height:
+            return t
+    return math.nan
 
 
 def sph_metrics(result: dict, scene) -> dict:
@@ -330,6 +396,13 @@ def evaluate(case: Case, results: list[dict]) -> dict:
         c = _generic(mt, energy=case.extra.get("energy", False))
         if r["status"] != "ok":
             c.append(_crit("run completed", r["status"], "ok", False, "{}"))
+        if "surge_section" in case.extra:
+            g = case.extra["grid"]
+            tr = surge_return(Path(r["folder"]) / "run", case.extra["surge_section"], g["H"])
+            row["metrics"]["surge_return_t"] = tr
+            row["grid"] = g
+            c.append(_crit("surge back at the left wall (2nd impact) at t [s]", tr, f"<= t_end {mt['t_end']:.3g}",
+                           math.isfinite(tr) and tr <= mt["t_end"], "{:.3g}"))
         if case.extra.get("jet"):
             row["note"] = f"max fluid speed {mt['max_speed']:.2f} m/s (the gate jet ~15 m/s)"
         else:
@@ -340,6 +413,28 @@ def evaluate(case: Case, results: list[dict]) -> dict:
 # ----------------------------------------------------------------------------------------------
 COLS = [("case", "case", "{}"), ("setup", "set-up", "{}"), ("checks", "criteria (value vs bound)", "{}"),
         ("verdict", "verdict", "{}"), ("note", "note", "{}")]
+
+
+SWEEP_COLS = [("case", "case", "{}"), ("H", "H [m]", "{:g}"), ("aspect", "H/W", "{:g}"), ("L", "L [m]", "{:g}"),
+              ("dx_mm", "dx [mm]", "{:g}"), ("ratio", "W/dx, H/dx", "{}"), ("t_end", "t_end [s]", "{:.3g}"),
+              ("t_return", "2nd impact [s]", "{:.3g}"), ("p99", "density p99", "{:.2%}"),
+              ("peak", "density peak", "{:.1%}"), ("pen", "penetrations", "{}"), ("mass", "mass error", "{:.1e}"),
+              ("verdict", "verdict", "{}")]
+
+
+def sweep_rows(rows: list[dict]) -> list[dict]:
+    """The dam-break sweep's rows (cases with a grid), flat for SWEEP_COLS."""
+    out = []
+    for r in rows:
+        g, m = r.get("grid"), r.get("metrics") or {}
+        if not g:
+            continue
+        out.append({"case": r["case"], "H": g["H"], "aspect": g["aspect"], "L": g["L"], "dx_mm": g["dx"] * 1000,
+                    "ratio": f"{g['W'] / g['dx']:.4g}, {g['H'] / g['dx']:.4g}", "t_end": m.get("t_end"),
+                    "t_return": m.get("surge_return_t"), "p99": m.get("density_p99_max"),
+                    "peak": m.get("density_peak"), "pen": m.get("penetrations"), "mass": m.get("mass_rel_error"),
+                    "verdict": r["verdict"]})
+    return out
 
 
 def _checks(row: dict) -> str:
@@ -360,9 +455,15 @@ def figures(out: Path, rows: list[dict]) -> list[str]:
     import matplotlib.pyplot as plt
     files = []
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    swept = False
     for r in rows:
         s = r.get("series")
         if not s:
+            continue
+        if r.get("grid"):
+            # the sweep's runs in one colour and one legend entry (its own table has the rows)
+            b.plot(s["t"], s["p99"], color="0.6", lw=0.6, label=None if swept else "dam-break sweep")
+            swept = True
             continue
         if r["case"].startswith("hydrostatic"):
             a.plot(s["t"], np.array(s["E"]) - s["E"][0], label=r["case"])
@@ -394,9 +495,9 @@ def figures(out: Path, rows: list[dict]) -> list[str]:
 
 
 def run_suite(out: Path, cache: Path, quick: bool = False, scheduler=None, workers: int = 1,
-              quiet: bool = False) -> dict:
+              quiet: bool = False, only: str | None = None) -> dict:
     from scenes.provenance import atomic_folder, code_version, write_json
-    cs = cases(quick)
+    cs = cases(quick, only=only)
     specs = [s for c in cs for s in c.specs]
     oc = run_all(specs, cache, scheduler=scheduler, workers=workers, quiet=quiet,
                  desc="stability quick" if quick else "stability")
@@ -418,6 +519,9 @@ def run_suite(out: Path, cache: Path, quick: bool = False, scheduler=None, worke
         files = figures(tmp, rows)
         md = [f"# Stability suite{' (quick)' if quick else ''}", "", markdown(rows, COLS), "",
               "Criteria and bounds: docs/studies.md. Figures: " + ", ".join(files), ""]
+        sw = sweep_rows(rows)
+        if sw:
+            md += ["## Dam-break sweep", "", markdown(sw, SWEEP_COLS), ""]
         (tmp / "stability.md").write_text("\n".join(md))
         summary = {"quick": quick, "code_version": code_version(), "computed_runs": oc.computed,
                    "rows": [{k: v for k, v in r.items() if k != "series"} for r in rows],
