@@ -79,7 +79,42 @@ def test_full_suite(tmp_path):
 
 
 # ----------------------------------------------------------------------------------------------
-# cases with a grid (a dam-break sweep)
+# the dam-break sweep (cases with a grid in stability_cases.toml)
+def _sweep(quick):
+    from sphvof.study.stability import cases
+    return [c for c in cases(quick) if c.extra.get("grid")]
+
+
+def test_sweep_covers_heights_aspects_tanks_and_dx_levels():
+    """Heights 0.1-0.6 m, H/W 0.5-2, two or more tank lengths per aspect, at least four dx per
+    geometry with some that do not divide the column, each run to past the estimated second
+    impact (end_time above (2 L - W) / (2 sqrt(g H)), the shallow-water estimate)."""
+    import math
+    full = _sweep(False)
+    geo = {}
+    for c in full:
+        g = c.extra["grid"]
+        geo.setdefault((g["W"], g["H"], g["L"]), []).append(g["dx"])
+        assert c.kind == "sph" and c.extra["surge_section"] == "column"
+        assert g["end_time"] > (2 * g["L"] - g["W"]) / (2 * math.sqrt(9.81 * g["H"]))
+        sc = c.specs[0].resolved()
+        assert sc.numerics.end_time == g["end_time"] and sc.numerics.dx == g["dx"]
+        assert sc.geometry.water[0].polygon[2] == (g["W"], g["H"])
+        assert sc.geometry.domain.upper == (g["L"], g["wall"])
+    hs = {h for _, h, _ in geo}
+    aspects = {round(h / w, 6) for w, h, _ in geo}
+    assert min(hs) <= 0.1 and max(hs) >= 0.6 and len(hs) >= 3
+    assert {0.5, 1.0, 2.0} <= aspects
+    for a in aspects:
+        assert len({round(L / w, 6) for w, h, L in geo if round(h / w, 6) == a}) >= 2, a
+    for (w, h, _), dxs in geo.items():
+        assert len(set(dxs)) >= 4
+        frac = [min(abs(v / dx - round(v / dx)) for v in (w, h)) for dx in dxs]
+        assert max(frac) > 0.05, (w, h, dxs)       # a dx that leaves a partial row out
+    quick = _sweep(True)
+    assert 2 <= len(quick) <= 4
+
+
 def test_sweep_grid_is_checked(tmp_path):
     from scenes import SceneError
     from sphvof.study.stability import cases
@@ -113,3 +148,14 @@ def test_surge_return_from_the_left_section(tmp_path):
     assert surge_return(tmp_path, "column", 0.3) == pytest.approx(0.7)     # 0.13 - 0.11 > 0.05 x 0.3
     assert math.isnan(surge_return(tmp_path, "edge", 0.3))
     assert math.isnan(surge_return(tmp_path / "none", "column", 0.3))
+
+
+def test_quick_sweep_reaches_the_second_impact(quick):
+    rows, root = quick
+    sweep = [r for name, r in rows.items() if name.startswith("dam break sweep")]
+    assert len(sweep) >= 2
+    for r in sweep:
+        m = r["metrics"]
+        assert r["verdict"] == "PASS", (r["case"], r["checks"])
+        assert m["surge_return_t"] <= m["t_end"] and m["penetrations"] == 0
+    assert "## Dam-break sweep" in (root / "suite" / "stability.md").read_text()

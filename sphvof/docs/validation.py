@@ -323,9 +323,14 @@ def stability_study(folder: Path, scene_name: str | None = None, overrides=(), q
             for r in s["rows"]]
     n_fail = sum(r["verdict"] == "FAIL" for r in s["rows"])
     command = "sphvof study stability" + (" --quick" if quick else "")
+    from sphvof.study.cost import fmt
+    from sphvof.study.stability import SWEEP_COLS, sweep_rows
+    sweep = [[fmt(r.get(k), f) for k, _, f in SWEEP_COLS] for r in sweep_rows(s["rows"])]
     return {"runs": _study_records(s["runs"], command),
             "resolution": "the suite's low-resolution subset (--quick)" if quick else
                           "the suite's own resolutions (sphvof/study/stability_cases.toml)",
             "tables": [_table(f"Stability suite: {len(rows)} cases, {n_fail} failed",
-                              ["case", "set-up", "verdict", "criteria (value vs bound)", "note"], rows)],
+                              ["case", "set-up", "verdict", "criteria (value vs bound)", "note"], rows)]
+                      + ([_table(f"Dam-break sweep: {len(sweep)} runs", [c[1] for c in SWEEP_COLS], sweep)]
+                         if sweep else []),
             "figures": [{"file": n, "caption": captions[n]} for n in files]}

@@ -462,7 +462,7 @@ def figures(out: Path, rows: list[dict]) -> list[str]:
             continue
         if r.get("grid"):
             # the sweep's runs in one colour and one legend entry (its own table has the rows)
-            b.plot(s["t"], s["p99"], color="0.6", lw=0.6, label=None if swept else "dam-break sweep")
+            b.plot(s["t"], s["p99"], color="k", alpha=0.3, lw=0.6, label=None if swept else "dam-break sweep")
             swept = True
             continue
         if r["case"].startswith("hydrostatic"):
