@@ -28,7 +28,7 @@ class Particles:
     kind: np.ndarray   # int32: 0 fluid, 1 wall, 3 inflow buffer
     pid: np.ndarray    # int64 identity, survives reordering
     wall_spacing: float
-    fluid_mass: float  # mass of a water particle [kg per metre of width]
+    fluid_mass: float  # mass of a water particle [kg per metre of width] (of the first water region)
 
     @property
     def n(self) -> int:
@@ -77,26 +77,86 @@ def wall_points(scene: Scene, effects=None) -> tuple[np.ndarray, float, bool]:
     return model.points(scene), layout.spacing, layout.massive
 
 
+def _axis(lo: float, hi: float, dx: float, walled_lo: bool, walled_hi: bool) -> tuple[float, float, int]:
+    """(first centre's cell edge, spacing, count) of the lattice along one axis of a water box."""
+    extent = hi - lo
+    if walled_lo and walled_hi:
+        # between two walls: a whole number of spacings fits (the walls' own lines are laid so,
+        # scenes.geometry.sample_path), within dx / (2 n) of dx
+        n = max(1, round(extent / dx))
+        return lo, (dx if abs(extent / dx - n) < 1e-9 else extent / n), n
+    n = max(1, math.floor(extent / dx + 1e-9))
+    # from the wall side: the partial row is left out at the free side
+    return (hi - n * dx if walled_hi else lo), dx, n
+
+
+def water_lattice(poly, dx: float, walled) -> tuple[np.ndarray, float, float]:
+    """The cell centres strictly inside ``poly`` of a lattice over its bounding box, half a
+    spacing off each side of the box that a wall holds: ``walled(side)`` for side in left, right,
+    bottom, top. Along an axis with walls at both ends a whole number of spacings fits (spacing
+    extent / round(extent / dx)); otherwise the spacing is dx from the walled end (or the low one)
+    and the partial row is left out at the free end. Returns (points, sx, sy).
+
+    A lattice of spacing dx from the low side leaves up to 1.5 dx at the far side where dx does
+    not divide the box: water between two walls then starts with a gap at one of them, into
+    which it falls (a hydrostatic tank 0.4 m wide at dx = 5.9 mm reached 0.27 m/s, against
+    0.011 m/s at 5 mm)."""
+    import shapely
+    pts = np.asarray(poly, dtype=float)
+    (xmin, ymin), (xmax, ymax) = pts.min(axis=0), pts.max(axis=0)
+    x0, sx, nx = _axis(xmin, xmax, dx, walled("left"), walled("right"))
+    y0, sy, ny = _axis(ymin, ymax, dx, walled("bottom"), walled("top"))
+    X, Y = np.meshgrid(x0 + (np.arange(nx) + 0.5) * sx, y0 + (np.arange(ny) + 0.5) * sy, indexing="xy")
+    cand = np.column_stack([X.ravel(), Y.ravel()])
+    shape = shapely.Polygon(pts)
+    shapely.prepare(shape)
+    return cand[shapely.contains_xy(shape, cand[:, 0], cand[:, 1])], sx, sy
+
+
+def _walled(walls: np.ndarray, poly, dx: float):
+    """walled(side): whether wall particles lie within dx outside that side of the polygon's box
+    all along it (sampled at 10-90 % of its length)."""
+    pts = np.asarray(poly, dtype=float)
+    (xmin, ymin), (xmax, ymax) = pts.min(axis=0), pts.max(axis=0)
+    tree = cKDTree(walls) if len(walls) else None
+    f = np.linspace(0.1, 0.9, 9)
+    lines = {"left": (np.full(9, xmin - 0.5 * dx), ymin + f * (ymax - ymin)),
+             "right": (np.full(9, xmax + 0.5 * dx), ymin + f * (ymax - ymin)),
+             "bottom": (xmin + f * (xmax - xmin), np.full(9, ymin - 0.5 * dx)),
+             "top": (xmin + f * (xmax - xmin), np.full(9, ymax + 0.5 * dx))}
+
+    def walled(side: str) -> bool:
+        if tree is None:
+            return False
+        d, _ = tree.query(np.column_stack(lines[side]), distance_upper_bound=dx)
+        return bool(np.isfinite(d).all())
+    return walled
+
+
 def fluid_points(scene: Scene, walls: np.ndarray, clearance: float):
-    """The fluid lattice of spacing dx in each water polygon, without the points closer than
-    ``clearance`` to a wall particle."""
+    """The fluid lattice in each water polygon (:func:`water_lattice`, fitted to the walls that
+    hold it), without the points closer than ``clearance`` to a wall particle: positions,
+    velocities, the region's surface level and each point's lattice cell area (sx sy)."""
     dx = scene.numerics.dx
-    pts, vel, surf = [], [], []
+    pts, vel, surf, area = [], [], [], []
     for region in scene.geometry.water:
-        p = geo.lattice_in_polygon(geo.water_polygon(scene.geometry, region), dx)
+        poly = geo.water_polygon(scene.geometry, region)
+        p, sx, sy = water_lattice(poly, dx, _walled(walls, poly, dx))
         pts.append(p)
         vel.append(np.tile(region.velocity, (len(p), 1)))
         surf.append(np.full(len(p), max(q[1] for q in region.polygon)))
+        area.append(np.full(len(p), sx * sy))
     p = np.vstack(pts)
     v = np.vstack(vel)
     s = np.concatenate(surf)
+    a = np.concatenate(area)
     if len(walls):
         # bounded: only whether a wall particle is within the clearance matters (d = inf beyond),
         # and an unbounded query from the bulk to wall lines costs seconds at fine dx
         d, _ = cKDTree(walls).query(p, distance_upper_bound=clearance)
         ok = d >= clearance
-        p, v, s = p[ok], v[ok], s[ok]
-    return p, v, s
+        p, v, s, a = p[ok], v[ok], s[ok], a[ok]
+    return p, v, s, a
 
 
 def hydrostatic_density(rho0, c0, gamma, g_abs, depth):
@@ -122,7 +182,7 @@ def make_particles(scene: Scene, effects=None) -> Particles:
     model = wall_model(effects)
     layout = model.layout(scene) if model is not None else None
     walls = model.points(scene) if model is not None else np.zeros((0, 2))
-    fp, fv, fsurf = fluid_points(scene, walls, layout.clearance if layout else 0.0)
+    fp, fv, fsurf, farea = fluid_points(scene, walls, layout.clearance if layout else 0.0)
     nf, nw = len(fp), len(walls)
     x = np.concatenate([fp[:, 0], walls[:, 0]]) if nw else fp[:, 0].copy()
     y = np.concatenate([fp[:, 1], walls[:, 1]]) if nw else fp[:, 1].copy()
@@ -139,9 +199,14 @@ def make_particles(scene: Scene, effects=None) -> Particles:
         depth[near] = fsurf[k[near]] - walls[near, 1]
         rho[nf:] = hydrostatic_density(rho0, c0, gamma, g_abs, depth)
     mass_of = [e.particle_mass for e in effects if e.particle_mass is not None]
-    # the water's mass (the inflow buffer's too: it becomes fluid and enters the fluid's sums)
+    # the water's mass (the inflow buffer's too: it becomes fluid and enters the fluid's sums), on
+    # a lattice of spacing dx, scaled by each particle's cell area sx sy over dx^2 (the fitted
+    # lattice's cells are within a few per cent of dx^2)
     m_fluid = mass_of[0](scene, kernel, h) if mass_of else rho0 * dx * dx
-    m = np.concatenate([np.full(nf, m_fluid), model.masses(scene, walls) if nw else np.zeros(0)])
+    m_water = m_fluid * farea / (dx * dx)
+    if nf:
+        m_fluid = float(m_water[0])
+    m = np.concatenate([m_water, model.masses(scene, walls) if nw else np.zeros(0)])
     kind = np.concatenate([np.full(nf, FLUID, np.int32), np.full(nw, WALL, np.int32)])
     for e in effects:
         if e.buffer_mask is not None:

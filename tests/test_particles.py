@@ -41,3 +41,48 @@ def test_repulsive_wall_line_is_massless_and_support_layers_are_not():
     assert np.allclose(ys, [-1.5 * s, -0.5 * s, 0.0])
     assert (p.m[bed & (np.abs(p.y) < 1e-9)] == 0).all()
     assert (p.m[bed & (p.y < -1e-9)] == pytest.approx(scene.fluid.rho0 * s * s))
+
+
+@pytest.mark.parametrize("dx", [0.005, 0.0059, 0.0066])
+def test_water_between_walls_fills_them_at_any_dx(dx):
+    """Between the tank's two side walls the lattice fits: its first and last columns half a
+    spacing off both walls, whether or not dx divides the width, at a spacing within dx / (2 n)
+    of dx; the rows keep dx from the bed (the top is free), and each particle's mass is rho0
+    times its cell. A lattice of spacing dx from the left wall left 1.3 dx at the right wall at
+    5.9 mm, and the water at rest fell into it (0.27 m/s against 0.011 m/s at 5 mm)."""
+    scene = load_scene("hydrostatic_tank", overrides=[f"numerics.dx={dx}"])
+    p = make_particles(scene)
+    fl = p.kind == 0
+    x, y = p.x[fl], p.y[fl]
+    cols, rows = np.unique(np.round(x, 9)), np.unique(np.round(y, 9))
+    sx = np.diff(cols).mean()
+    assert np.allclose(np.diff(cols), sx) and np.allclose(np.diff(rows), dx)
+    assert abs(sx - dx) <= dx / (2 * len(cols)) + 1e-12
+    assert cols[0] == pytest.approx(sx / 2) and 0.4 - cols[-1] == pytest.approx(sx / 2)
+    assert rows[0] == pytest.approx(dx / 2) and 0 < 0.2 - rows[-1] - dx / 2 < dx
+    assert p.m[fl] == pytest.approx(scene.fluid.rho0 * sx * dx, rel=1e-6)
+    assert len(x) == len(cols) * len(rows)
+    # the fluid keeps about dx from the wall particles, as at a dividing dx
+    from scipy.spatial import cKDTree
+    d, _ = cKDTree(np.column_stack([p.x[~fl], p.y[~fl]])).query(np.column_stack([x, y]))
+    assert d.min() >= 0.95 * dx
+
+
+def test_a_column_against_one_wall_keeps_dx_from_it():
+    """A dam-break column (walls left and below, free right and top) keeps the lattice of
+    spacing dx from its walls at a dx that does not divide it, the partial row left out at the
+    free sides; against the right wall instead, the lattice starts from that wall."""
+    dx = 0.0043
+    scene = load_scene("dam_break", overrides=[f"numerics.dx={dx}"])
+    p = make_particles(scene)
+    fl = p.kind == 0
+    cols, rows = np.unique(np.round(p.x[fl], 9)), np.unique(np.round(p.y[fl], 9))
+    assert np.allclose(np.diff(cols), dx) and np.allclose(np.diff(rows), dx)
+    assert cols[0] == pytest.approx(dx / 2) and rows[0] == pytest.approx(dx / 2)
+    assert len(cols) == int(0.146 / dx) and len(rows) == int(0.292 / dx)
+    right = load_scene("dam_break", overrides=[f"numerics.dx={dx}",
+                                               "geometry.water.0.polygon=[[0.438,0.0],[0.584,0.0],[0.584,0.292],[0.438,0.292]]"])
+    p = make_particles(right)
+    fl = p.kind == 0
+    cols = np.unique(np.round(p.x[fl], 9))
+    assert np.allclose(np.diff(cols), dx) and 0.584 - cols[-1] == pytest.approx(dx / 2)
