@@ -159,3 +159,13 @@ def test_quick_sweep_reaches_the_second_impact(quick):
         assert r["verdict"] == "PASS", (r["case"], r["checks"])
         assert m["surge_return_t"] <= m["t_end"] and m["penetrations"] == 0
     assert "## Dam-break sweep" in (root / "suite" / "stability.md").read_text()
+
+
+def test_water_at_rest_stays_at_rest_at_a_dx_that_does_not_divide_the_tank(quick):
+    """0.4 x 0.2 m at dx = 6.6 mm (60.6 x 30.3 spacings): max |v| within 2 % of sqrt(g H).
+    With the lattice laid from the left wall at spacing dx it left 1.1 dx at the right wall,
+    and the water reached 0.18 m/s (13 % of sqrt(g H)) falling into it."""
+    r = quick[0]["hydrostatic tank at rest, dx not dividing"]
+    crit = {c["criterion"]: c for c in r["criteria"]}
+    assert crit["water at rest: max |v| / sqrt(g H)"]["pass"], r["checks"]
+    assert r["verdict"] == "PASS"

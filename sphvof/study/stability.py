@@ -20,6 +20,8 @@ Every SPH case is checked from what the solver wrote (its VTU frames, ``last_goo
                more than 1e-4 M g H (M the water's mass, H its depth): water at rest can only
                lose energy (the mechanical part alone trades with the elastic one as the tank
                settles);
+- at rest       (a tank of still water, ``at_rest``) the largest fluid speed in any frame is at
+               most 2 % of sqrt(g H): the initial layout holds the water still at any dx;
 - surge return (the dam-break sweep) the surge's second wall impact happened before the run's end:
                the depth at the left-wall section (``surge_section``) rises 5 % of the column's
                height H above its lowest value so far, when the wave reflected from the right wall
@@ -45,6 +47,7 @@ from .runs import RunSpec, run_all
 
 DENSITY_BOUND = 0.03
 ENERGY_BOUND = 1e-4
+REST_BOUND = 0.02
 MASS_BOUND = 1e-12
 VOLUME_BOUND = 0.005
 CASES = Path(__file__).with_name("stability_cases.toml")    # which scenes, at which resolutions
@@ -171,7 +174,7 @@ def _case(c: dict, quick: bool, factor, where: str, grid: dict | None = None) ->
         # needs a main thread
         specs.append(RunSpec(solver, r["scene"], res, r.get("preset"), ov, label=r.get("label", "").format(**v),
                              isolate=solver == "foam"))
-    extra = {k: c[k] for k in ("energy", "jet", "surge_section") if k in c}
+    extra = {k: c[k] for k in ("energy", "jet", "surge_section", "at_rest") if k in c}
     if factor is not None:
         extra["factor"] = factor
     if grid:
@@ -403,6 +406,11 @@ def evaluate(case: Case, results: list[dict]) -> dict:
             row["grid"] = g
             c.append(_crit("surge back at the left wall (2nd impact) at t [s]", tr, f"<= t_end {mt['t_end']:.3g}",
                            math.isfinite(tr) and tr <= mt["t_end"], "{:.3g}"))
+        if case.extra.get("at_rest"):
+            from sph.numerics import water_height
+            u = math.sqrt(math.hypot(*scene.fluid.g) * water_height(scene))
+            c.append(_crit("water at rest: max |v| / sqrt(g H)", mt["max_speed"] / u, f"<= {REST_BOUND:.0%}",
+                           mt["max_speed"] <= REST_BOUND * u, "{:.2%}"))
         if case.extra.get("jet"):
             row["note"] = f"max fluid speed {mt['max_speed']:.2f} m/s (the gate jet ~15 m/s)"
         else:
