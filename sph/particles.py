@@ -203,7 +203,7 @@ def make_particles(scene: Scene, effects=None) -> Particles:
     # a lattice of spacing dx, scaled by each particle's cell area sx sy over dx^2 (the fitted
     # lattice's cells are within a few per cent of dx^2)
     m_fluid = mass_of[0](scene, kernel, h) if mass_of else rho0 * dx * dx
-    m_water = m_fluid * farea / (dx * dx)
+    m_water = m_fluid * (farea / (dx * dx))   # exactly m_fluid on a lattice of spacing dx
     if nf:
         m_fluid = float(m_water[0])
     m = np.concatenate([m_water, model.masses(scene, walls) if nw else np.zeros(0)])
