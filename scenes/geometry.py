@@ -253,27 +253,6 @@ def _dist_to_segment(points, a, b):
     return np.hypot(points[:, 0] - proj[:, 0], points[:, 1] - proj[:, 1])
 
 
-def lattice_in_polygon(poly, dx: float) -> np.ndarray:
-    """Cell centres of a lattice of spacing dx, aligned so a polygon edge on x = x_min (or
-    y = y_min) lies half a spacing from the first row: points strictly inside the polygon."""
-    p = np.asarray(poly, dtype=float)
-    xmin, ymin = p.min(axis=0)
-    xmax, ymax = p.max(axis=0)
-    nx = int(math.floor((xmax - xmin) / dx + 1e-9))
-    ny = int(math.floor((ymax - ymin) / dx + 1e-9))
-    xs = xmin + (np.arange(max(nx, 1)) + 0.5) * dx
-    ys = ymin + (np.arange(max(ny, 1)) + 0.5) * dx
-    X, Y = np.meshgrid(xs, ys, indexing="xy")
-    pts = np.column_stack([X.ravel(), Y.ravel()])
-    # shapely's prepared point-in-polygon, O(log edges) a point: the gate-cut reservoir has
-    # ~1000 edges (points_in_polygon took 2.3 s at the sluice's dx = 3 cm); the same points as
-    # points_in_polygon on every built-in scene (checked at 6-10 dx each)
-    import shapely
-    shape = shapely.Polygon(p)
-    shapely.prepare(shape)
-    return pts[shapely.contains_xy(shape, pts[:, 0], pts[:, 1])]
-
-
 # ----------------------------------------------------------------------------------------------
 # structures that expand into walls, and water regions cut by them
 # ----------------------------------------------------------------------------------------------
