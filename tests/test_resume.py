@@ -51,10 +51,9 @@ def test_killed_run_resumes_to_the_same_result(tmp_path, ARGS):
     assert meta["resumed_at"], "the second run did not resume"
     assert 0.0 < meta["resumed_at"][0] < end
     assert not (tmp_path / ".b.partial").exists()
-    names = ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv"]
-    # the dam break's wall sensors: their rows and next sample times go through the checkpoint
-    names += ["sensors.csv"] if (a / "sensors.csv").exists() else []
-    assert ("sensors.csv" in names) == (ARGS is DAM_BREAK)
+    # with the wall sensors (both scenes have them): their rows and next sample times go through
+    # the checkpoint
+    names = ["sections.csv", "probes.csv", "fronts.csv", "volumes.csv", "sensors.csv"]
     for name in names:
         assert (a / name).read_text() == (b / name).read_text(), name
     last = sorted((a / "particles").glob("*.vtu"))[-1].name
