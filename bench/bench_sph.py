@@ -244,7 +244,7 @@ def memory(scene) -> dict:
     w = sim.work
     # every per-particle array: both states, the evaluation's results, the sort permutation and
     # the force loop's chunk accumulators (one row set per thread); the cell list is apart
-    arrays = list(sim.state) + list(sim.back) + [w.p, w.ax, w.ay, w.drho, w.order, w.acc]
+    arrays = list(sim.state) + list(sim.back) + [a for name, a in w._asdict().items() if name != "cell_start"]
     per = sum(a.nbytes for a in arrays) / sim.x.size
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"memory: {sim.x.size} particles ({w.acc.shape[0]} force chunks), {per:.0f} bytes per "
