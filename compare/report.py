@@ -92,7 +92,7 @@ def build(sph_run, foam_run, out: Path, times=None, say=print, scene=None, stage
     from . import sensors as sensing
     rec_a, rec_b = sensing.run_records(a), sensing.run_records(b)
     sensor_rows = sensing.sensor_rows(rec_a, rec_b, scene)
-    if sensing.sensor_figure(rec_a, rec_b, scene, out / "figures" / "sensors.png") is not None:
+    if sensing.sensor_figure(rec_a, rec_b, scene, out / "figures" / "sensors.png", sensor_rows) is not None:
         figs["sensors"] = ["figures/sensors.png"]
     section = _kind_section(scene, a, b, sa, sb, ref, out / "figures", say)
     if section is not None:

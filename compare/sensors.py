@@ -137,9 +137,10 @@ def sensor_rows(rec_a: dict[str, SensorRecord], rec_b: dict[str, SensorRecord], 
 
 
 def sensor_figure(rec_a: dict[str, SensorRecord], rec_b: dict[str, SensorRecord], scene, path: Path,
-                  labels=("SPH", "VOF")) -> Path | None:
+                  rows: list[dict], labels=("SPH", "VOF")) -> Path | None:
     """Each sensor's pressure history from both records at their own rates, one panel per
-    sensor, the impact event shaded; None for a scene without sensors."""
+    sensor, the impact event of ``rows`` (:func:`sensor_rows` of the same records) shaded;
+    None for a scene without sensors."""
     if not scene.outputs.sensors:
         return None
     import matplotlib
@@ -147,7 +148,7 @@ def sensor_figure(rec_a: dict[str, SensorRecord], rec_b: dict[str, SensorRecord]
     import matplotlib.pyplot as plt
     n = len(scene.outputs.sensors)
     fig, axes = plt.subplots(n, 1, figsize=(8.0, 2.6 * n), squeeze=False, sharex=True)
-    rows = {r["sensor"]: r for r in sensor_rows(rec_a, rec_b, scene)}
+    rows = {r["sensor"]: r for r in rows}
     for ax, s in zip(axes[:, 0], scene.outputs.sensors):
         for rec, label, style, which in ((rec_a, labels[0], "-", "a"), (rec_b, labels[1], "--", "b")):
             r = rec.get(s.name)

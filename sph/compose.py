@@ -254,11 +254,17 @@ def {name}(i, s, cell, cell_start, grid, prm):
     return sax, say, sdr'''
 
 
-_SENSORS = '''@njit(cache=True)
+_SENSORS = '''@njit(cache=True, inline="always")
+def sensor_due(sn, k, t):
+    """Sensor k is due at t: at its sample time to round-off (a step that lands on an event
+    lands on it)."""
+    return t >= sn.next_t[k] - 1e-9 * sn.interval[k]
+
+
+@njit(cache=True)
 def sensors_due(sn, t):
     for k in range(sn.next_t.size):
-        # due at its sample time to round-off (a step that lands on an event lands on it)
-        if t >= sn.next_t[k] - 1e-9 * sn.interval[k]:
+        if sensor_due(sn, k, t):
             return True
     return False
 
@@ -284,7 +290,7 @@ def sensor_sample(s, p, cell_start, grid, prm, sn, t):
     rho = s.rho
     rows[row, 0] = t
     for k in range(n_s):
-        if t < sn.next_t[k] - 1e-9 * sn.interval[k]:
+        if not sensor_due(sn, k, t):
             rows[row, 1 + k] = np.nan
             continue
         total = 0.0
