@@ -4,7 +4,8 @@ so a run one of them made is reused by the others.
 
 Layout (``ROOT`` is :data:`CACHE`, ``runs/cache``, unless a command's ``--cache`` says otherwise)::
 
-    ROOT/<scene>[_<preset>]/<solver>/<key>/
+    ROOT/<scene>[_<preset>]/sph/<key>/
+    ROOT/<scene>/foam/<key>/       (VOF runs of every preset: see the key)
         run/          the solver's output folder (sph.output.run_sph, foam_cases.run_scene)
         record.json   how the run was made (:func:`record`): solver, resolution, status, the wall
                       time of the solver call, the peak memory where it was measured (a study's
@@ -17,9 +18,10 @@ the SHA-256 of
 - ``scene``: ``scenes.scene_hash`` of the canonical scene (:func:`canonical`): the resolved
   scene (preset, ``--set`` overrides and dx applied) without its ``[report]`` table (what is
   done with a run does not change the run), for VOF with ``numerics.dx`` replaced by the cell
-  size and without the effects the VOF case does not model (``foam_cases.effects.not_modelled``:
-  the SPH numerics): VOF reads neither, so a change of the SPH dx or of the SPH's density, wall
-  or viscosity terms does not rerun VOF;
+  size, without the effects the VOF case does not model (``foam_cases.effects.not_modelled``:
+  the SPH numerics) and without the preset's name: VOF reads none of them, so a change of the
+  SPH dx, of the SPH's density, wall or viscosity terms, or a preset that changes only those
+  (``wall_loads`` against ``modern``) does not rerun VOF;
 - ``solver`` (``sph`` or ``foam``) and ``resolution`` (the SPH dx or the VOF cell size [m]);
 - ``code``: the digest of the solver's sources (``scenes.provenance.solver_digest``: ``sph/`` or
   ``foam_cases/``, and ``scenes/``, by content), so a run made by other solver code is not
@@ -103,11 +105,13 @@ def canonical(scene, solver: str, resolution: float):
     """The scene as far as the run depends on it (module docstring)."""
     from scenes.model import Report
     numerics, effects = scene.numerics, scene.effects
+    preset = scene.preset
     if solver == "foam":
         from foam_cases.effects import not_modelled
         numerics = dataclasses.replace(numerics, dx=float(resolution))
         effects = dataclasses.replace(effects, **{name: None for name in not_modelled(scene)})
-    return dataclasses.replace(scene, numerics=numerics, effects=effects, report=Report())
+        preset = None      # a preset's name is a label; what it changes that VOF reads is hashed
+    return dataclasses.replace(scene, numerics=numerics, effects=effects, report=Report(), preset=preset)
 
 
 def key(scene, solver: str, resolution: float) -> str:
@@ -119,7 +123,8 @@ def key(scene, solver: str, resolution: float) -> str:
 
 def entry(root: Path, scene, solver: str, resolution: float) -> Path:
     """The cache folder of a run (it may not exist yet)."""
-    return Path(root) / scene_tag(scene) / solver / key(scene, solver, resolution)
+    tag = scene.name if solver == "foam" else scene_tag(scene)
+    return Path(root) / tag / solver / key(scene, solver, resolution)
 
 
 def complete(folder: Path) -> bool:

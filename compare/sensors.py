@@ -114,7 +114,8 @@ def run_records(run) -> dict[str, SensorRecord]:
     return read_sph_sensors(run.path) if isinstance(run, SPHRun) else read_foam_sensors(run.path, run.scene)
 
 
-def _ratio(a: float, b: float) -> float:
+def safe_ratio(a: float, b: float) -> float:
+    """a / b, NaN where either is not finite or b is zero."""
     return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
 
 
@@ -131,8 +132,8 @@ def sensor_rows(rec_a: dict[str, SensorRecord], rec_b: dict[str, SensorRecord], 
         rows.append({"sensor": s.name, "point": list(s.point), "diameter": s.diameter,
                      "rate_a": ra.rate if ra is not None else math.nan,
                      "rate_b": rb.rate if rb is not None else math.nan,
-                     "window": window, "a": ma, "b": mb, "peak_ratio": _ratio(ma["peak"], mb["peak"]),
-                     "impulse_ratio": _ratio(ma["impulse"], mb["impulse"])})
+                     "window": window, "a": ma, "b": mb, "peak_ratio": safe_ratio(ma["peak"], mb["peak"]),
+                     "impulse_ratio": safe_ratio(ma["impulse"], mb["impulse"])})
     return rows
 
 

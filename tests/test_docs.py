@@ -192,7 +192,7 @@ def test_physics_reference_has_each_effect_with_equation_doi_and_parameters(site
 # ----------------------------------------------------------------------------------------------
 def test_gallery_registry_and_pages_agree(tmp_path):
     assert page_problems(DOCS) == []
-    assert len({c.name for c in gallery.CASES}) == len(gallery.CASES) == 8
+    assert len({c.name for c in gallery.CASES}) == len(gallery.CASES) == 9
     src = tmp_path / "docs"
     shutil.copytree(DOCS, src)
     (src / "gallery" / "cost_study.md").unlink()

@@ -35,6 +35,11 @@ def test_the_key_is_what_the_run_simulates():
     assert cache.key(load_scene("dam_break", overrides=["numerics.end_time=0.5"]), "sph", dam.numerics.dx) != k
     assert cache.key(dam, "foam", dam.numerics.dx) != k
     assert cache.entry("root", dam, "sph", dam.numerics.dx).parts[-3:] == ("dam_break", "sph", k)
+    # a preset that changes only SPH numerics (the wall model) is the same VOF run, in one folder
+    loads = load_scene("dam_break", preset="wall_loads")
+    assert cache.entry("root", loads, "foam", 0.01) == cache.entry("root", dam, "foam", 0.01)
+    assert cache.entry("root", loads, "sph", dam.numerics.dx).parts[-3] == "dam_break_wall_loads"
+    assert cache.key(load_scene("dam_break", preset="paper"), "foam", 0.01) != cache.key(dam, "foam", 0.01)
 
 
 def test_a_compare_run_is_a_study_run_and_back(tmp_path):

@@ -60,3 +60,20 @@ def test_bad_input_is_one_message(bad, capsys, tmp_path):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "allowed" in err and "Traceback" not in err
+
+
+def test_wall_loads_compare_the_finest_levels_per_sensor():
+    from scenes import load_scene
+    from sphvof.study.cost import wall_load_rows
+    scene = load_scene("dam_break")
+    names = [s.name for s in scene.outputs.sensors]
+    load = lambda peak, imp: {n: {"peak": peak * (k + 1), "impulse": imp * (k + 1), "event": 0.1}
+                              for k, n in enumerate(names)}
+    by_method = {"sph": [{"key": "s1", "resolution": 0.004}, {"key": "s2", "resolution": 0.002}],
+                 "foam": [{"key": "f1", "resolution": 0.005}, {"key": "f2", "resolution": 0.0025}]}
+    loads = {"s1": load(9e3, 900.0), "s2": load(6e3, 440.0), "f1": load(4e3, 380.0), "f2": load(5e3, 400.0)}
+    rows = wall_load_rows(by_method, loads, scene)
+    assert [r["sensor"] for r in rows] == names
+    assert [(r["sph_mm"], r["foam_mm"]) for r in rows] == [(2.0, 2.5)] * len(names)
+    assert all(abs(r["peak_ratio"] - 1.2) < 1e-12 and abs(r["impulse_ratio"] - 1.1) < 1e-12 for r in rows)
+    assert wall_load_rows({"sph": by_method["sph"]}, loads, scene) == []     # one solver: no ratio

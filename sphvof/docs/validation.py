@@ -303,33 +303,50 @@ def _study_records(runs_list, command: str) -> list[dict]:
 
 
 def cost_study(folder: Path, scene_name: str, overrides=(), quick: bool = False,
-               runs: Path | None = None, say=print, levels: int = 4, options: bool = True) -> dict:
-    """``sphvof study cost SCENE`` (the ladder from the scene's ``[report.cost]``, which
-    ``overrides`` may change): the Pareto chart and the tables of levels, orders and options."""
-    from sphvof.study.cost import CONV_COLS, LEVEL_COLS, OPTION_COLS, fmt, make_plan, run_cost
-    plan, scene = make_plan(scene_name, overrides=tuple(overrides), levels=levels, options=options)
+               runs: Path | None = None, say=print, levels: int = 4, options: bool = True,
+               preset: str | None = None) -> dict:
+    """``sphvof study cost SCENE [--preset PRESET]`` (the ladder from the scene's
+    ``[report.cost]``, which ``overrides`` may change): the Pareto chart, the tables of levels,
+    orders, wall loads and options, and the finest levels' sensor records."""
+    from sphvof.study.cost import CONV_COLS, LEVEL_COLS, OPTION_COLS, WALL_LOAD_COLS, fmt, make_plan, run_cost
+    plan, scene = make_plan(scene_name, preset=preset, overrides=tuple(overrides), levels=levels,
+                            options=options)
     with tempfile.TemporaryDirectory(prefix="sphvof-gallery-") as work:
         s = run_cost(plan, scene, Path(work) / "study", _root(runs), quiet=True)
         folder.mkdir(parents=True, exist_ok=True)
-        copy_figure(Path(work) / "study" / "pareto.png", folder / "pareto.png")
+        # the site keeps every page's images in one folder: a preset's page names its own
+        tag = f"_{preset}" if preset else ""
+        pareto_png, loads_png = f"pareto{tag}.png", f"finest_sensors{tag}.png"
+        copy_figure(Path(work) / "study" / "pareto.png", folder / pareto_png)
+        if (Path(work) / "study" / "wall_loads.png").is_file():
+            copy_figure(Path(work) / "study" / "wall_loads.png", folder / loads_png)
+        else:
+            loads_png = None
 
     def table(title, rows, cols):
         return _table(title, [c[1] for c in cols], [[fmt(r.get(c[0]), c[2]) for c in cols] for r in rows])
     tabs = [table(f"Resolution ladders ({plan.levels} levels, {plan.end_time:g} s simulated)", s["levels"],
                   LEVEL_COLS),
             table("Observed order and GCI (three finest levels)", s["convergence"], CONV_COLS)]
+    if s["wall_loads"]:
+        tabs.append(table("Wall loads at the finest levels", s["wall_loads"], WALL_LOAD_COLS))
     if s["options"]:
         tabs.append(table(f"SPH options at dx = {plan.option_dx * 1000:g} mm", s["options"], OPTION_COLS))
-    command = " ".join(["sphvof study cost", scene_name] + _sets(overrides)
+    command = " ".join(["sphvof study cost", scene_name] + ([f"--preset {preset}"] if preset else [])
+                       + _sets(overrides)
                        + ([f"--levels {levels}"] if levels != 4 else []) + ([] if options else ["--no-options"]))
     ladder = lambda solver: ", ".join(f"{v * 1000:g}" for v in plan.ladder(solver))
     notes = [] if s["options"] else ["No option sweep in this regeneration (--no-options)."]
     return {"runs": _study_records(s["runs"], command),
             "resolution": f"SPH dx {ladder('sph')} mm; VOF cell {ladder('foam')} mm; {plan.end_time:g} s",
             "tables": tabs,
-            "figures": [{"file": "pareto.png",
+            "figures": [{"file": pareto_png,
                          "caption": f"{s['metric']} against the wall time of each run: both ladders, the SPH "
-                                    "options and the Pareto front (docs/studies.md)."}],
+                                    "options and the Pareto front (docs/studies.md)."}]
+                       + ([{"file": loads_png,
+                            "caption": "Each wall sensor's record at the finest SPH and VOF levels, at their own "
+                                       "rates, the impact event shaded (the impulses over VOF's event)."}]
+                          if loads_png else []),
             "notes": notes}
 
 

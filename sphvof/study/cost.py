@@ -17,18 +17,21 @@ steps and peak memory, and its error:
 The series are the scene's first front band and the depth at its first section (for the dam
 break: the surge and the residual column).
 
-With wall sensors (``[[outputs.sensors]]``) every level also records its first sensor's impact
-peak and impulse (compare.sensors.impact_metrics), so that the table shows whether wall loads
-converge with refinement. The impulse of every level of both solvers is taken over one duration,
-the finest VOF level's event (as ``sphvof compare`` takes both impulses over VOF's event: SPH's
-record rings about zero after an impact, and its own event would end at the first dip); each
-record's own event without a VOF ladder.
+With wall sensors (``[[outputs.sensors]]``) every level also records each sensor's impact
+peak and impulse (compare.sensors.impact_metrics; the ladder table shows the first sensor's), so
+that the study shows whether wall loads converge with refinement. A sensor's impulse is taken
+over one duration at every level of both solvers, the finest VOF level's event at that sensor
+(as ``sphvof compare`` takes both impulses over VOF's event: SPH's record rings about zero after
+an impact, and its own event would end at the first dip); each record's own event without a VOF
+ladder. With both ladders the wall-load table gives, per sensor, the finest levels' peaks and
+impulses and their ratios SPH / VOF.
 
 From the three finest levels the observed order p and Roache's GCI of two scalars (the front
-position at ``FRONT_T`` and the column height at ``HEIGHT_T``, :mod:`.convergence`), and of the
-first sensor's peak and impulse, and the least-squares slope of log e_self against log h. The Pareto chart plots e_exp (or e_other
-where the scene has no experiment) against the run's wall time (``run_wall_s``: the solver call
-as ``sphvof run`` makes it, SPH compilation and output included, VOF meshing included).
+position at ``FRONT_T`` and the column height at ``HEIGHT_T``, :mod:`.convergence`), and of
+every sensor's peak and impulse, and the least-squares slope of log e_self against log h.
+The Pareto chart plots e_exp (or e_other where the scene has no experiment) against the run's
+wall time (``run_wall_s``: the solver call as ``sphvof run`` makes it, SPH compilation and
+output included, VOF meshing included).
 A point is Pareto-optimal when no other run of the study is both faster and more accurate.
 
 The defaults of the ladder (coarsest dx and cell, simulated time, option level) are the scene's
@@ -51,6 +54,7 @@ from .runs import RunSpec, run_all
 
 FRONT_T, HEIGHT_T = 0.2, 0.3     # [s] the GCI scalars (dam break: mid-surge, mid-collapse)
 T_MIN = 0.05                     # [s] series errors from here (the front is not defined before)
+NO_LOAD = {"peak": math.nan, "impulse": math.nan, "event": math.nan}
 
 
 @dataclass(frozen=True)
@@ -183,25 +187,48 @@ def _sph_series(run: Path, scene) -> dict:
     return {"t": t, "front": front, "height": np.array([depth.get(v, np.nan) for v in t])}
 
 
-def sensor_metrics(result: dict, scene, window: float | None = None) -> dict:
-    """The first wall sensor's impact peak [Pa], impulse [Pa s] over ``window`` [s] from the
-    event's start (None: the record's own event) and event duration [s] of a run (NaN without
-    one)."""
-    out = {"sensor_peak": math.nan, "sensor_impulse": math.nan, "sensor_event": math.nan}
-    if not scene.outputs.sensors:
+def sensor_loads(result: dict, scene, windows: dict[str, float] | None = None) -> dict[str, dict]:
+    """Each wall sensor's impact peak [Pa], impulse [Pa s] and event duration [s] of a run,
+    {sensor: {"peak", "impulse", "event"}}: the impulse over ``windows[sensor]`` [s] from the
+    event's start where given, else over the record's own event; NaN for a sensor the run did
+    not record."""
+    out = {s.name: dict(NO_LOAD) for s in scene.outputs.sensors}
+    if not out:
         return out
     from compare.sensors import impact_metrics, read_foam_sensors, read_sph_sensors
     run = Path(result["folder"]) / "run"
-    name = scene.outputs.sensors[0].name
     try:
         rec = read_sph_sensors(run) if result["solver"] == "sph" else read_foam_sensors(run, scene)
     except (OSError, ValueError):
         return out
-    if name in rec:
-        m = impact_metrics(rec[name].t, rec[name].p, window)
-        out = {"sensor_peak": m["peak"], "sensor_impulse": m["impulse"],
-               "sensor_event": m["t_end"] - m["t_start"]}
+    for name in out:
+        if name in rec:
+            m = impact_metrics(rec[name].t, rec[name].p, (windows or {}).get(name))
+            out[name] = {"peak": m["peak"], "impulse": m["impulse"], "event": m["t_end"] - m["t_start"]}
     return out
+
+
+def first_sensor_columns(loads: dict[str, dict]) -> dict:
+    """The ladder table's sensor columns: the first sensor's peak, impulse and event."""
+    first = next(iter(loads.values()), NO_LOAD)
+    return {"sensor_peak": first["peak"], "sensor_impulse": first["impulse"], "sensor_event": first["event"]}
+
+
+def wall_load_rows(by_method: dict[str, list[dict]], loads: dict[str, dict], scene) -> list[dict]:
+    """Per sensor, the finest level of each solver: both peaks, both impulses (over the finest
+    VOF level's event) and the ratios SPH / VOF; empty without both ladders."""
+    from compare.sensors import safe_ratio
+    if not (by_method.get("sph") and by_method.get("foam")):
+        return []
+    a, b = by_method["sph"][-1], by_method["foam"][-1]
+    rows = []
+    for s in scene.outputs.sensors:
+        la, lb = loads[a["key"]][s.name], loads[b["key"]][s.name]
+        rows.append({"sensor": s.name, "sph_mm": a["resolution"] * 1000, "foam_mm": b["resolution"] * 1000,
+                     "sph_peak": la["peak"], "foam_peak": lb["peak"], "peak_ratio": safe_ratio(la["peak"], lb["peak"]),
+                     "sph_impulse": la["impulse"], "foam_impulse": lb["impulse"],
+                     "impulse_ratio": safe_ratio(la["impulse"], lb["impulse"]), "window": lb["event"]})
+    return rows
 
 
 def exp_error(s: dict | None, scene) -> dict:
@@ -265,17 +292,18 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
     series = {r["key"]: series_of(r, scene) for r in ladder_results + option_results}
     by_method = {s: [r for r in ladder_results if r["solver"] == s] for s in plan.solvers}
     finest = {s: series[rs[-1]["key"]] if rs else None for s, rs in by_method.items()}
-    # the impulses' common duration: the finest VOF level's event (module docstring)
-    window = None
+    # the impulses' common duration, per sensor: the finest VOF level's event (module docstring)
+    windows = None
     if by_method.get("foam"):
-        window = sensor_metrics(by_method["foam"][-1], scene)["sensor_event"]
-        window = window if math.isfinite(window) else None
+        windows = {name: m["event"] for name, m in sensor_loads(by_method["foam"][-1], scene).items()
+                   if math.isfinite(m["event"])}
+    loads = {r["key"]: sensor_loads(r, scene, windows) for r in ladder_results + option_results}
     rows, conv = [], []
     for solver, rs in by_method.items():
         other = next((o for o in plan.solvers if o != solver), None)
         for k, r in enumerate(rs):
             s = series[r["key"]]
-            row = _row(r, solver, k, scene, s) | sensor_metrics(r, scene, window)
+            row = _row(r, solver, k, scene, s) | first_sensor_columns(loads[r["key"]])
             row["e_self"] = series_error(s, finest[solver]) if k < len(rs) - 1 else 0.0
             row["e_other"] = series_error(s, finest[other]) if other else math.nan
             rows.append(row)
@@ -286,14 +314,13 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
                 oo = observed_order(f[-1], f[-2], f[-3], r=h[-2] / h[-1])
                 conv.append({"method": solver, "quantity": f"{q}(t = {t:g} s) [m]",
                              "h_fine": h[-1], **oo})
-        if scene.outputs.sensors:
-            mine = [rw for rw in rows if rw["method"] == solver]
-            for key, what in (("sensor_peak", "peak [Pa]"), ("sensor_impulse", "impulse [Pa s]")):
-                f = [rw[key] for rw in mine]
+        for sensor in scene.outputs.sensors:
+            for key, what in (("peak", "peak [Pa]"), ("impulse", "impulse [Pa s]")):
+                f = [loads[r["key"]][sensor.name][key] for r in rs]
                 if len(f) >= 3:
                     oo = observed_order(f[-1], f[-2], f[-3], r=h[-2] / h[-1])
                     conv.append({"method": solver, "h_fine": h[-1], **oo,
-                                 "quantity": f"{scene.outputs.sensors[0].name} {what}"})
+                                 "quantity": f"{sensor.name} {what}"})
         es = [rw["e_self"] for rw in rows if rw["method"] == solver][:-1]
         conv.append({"method": solver, "quantity": "slope of log e_self vs log h", "h_fine": h[-1],
                      "p": slope_order(h[:-1], es), "kind": "least squares",
@@ -302,7 +329,7 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
     opts = []
     for r in option_results:
         s = series[r["key"]]
-        row = _row(r, "sph", None, scene, s) | sensor_metrics(r, scene, window)
+        row = _row(r, "sph", None, scene, s) | first_sensor_columns(loads[r["key"]])
         row["option"] = r["label"].removeprefix("option: ")
         row["e_other"] = series_error(s, finest.get("foam")) if "foam" in plan.solvers else math.nan
         opts.append(row)
@@ -310,7 +337,8 @@ def analyse(plan: CostPlan, scene, ladder_results: list[dict], option_results: l
     flags = pareto_flags([(r["wall_s"], r[metric]) for r in rows + opts])
     for r, f in zip(rows + opts, flags):
         r["pareto"] = f
-    return {"levels": rows, "options": opts, "convergence": conv, "metric": metric}
+    return {"levels": rows, "options": opts, "convergence": conv, "metric": metric,
+            "wall_loads": wall_load_rows(by_method, loads, scene)}
 
 
 def _row(r: dict, solver: str, level, scene, s) -> dict:
@@ -332,6 +360,11 @@ LEVEL_COLS = [("method", "method", "{}"), ("level", "level", "{}"), ("resolution
               ("e_exp", "e_exp", "{:.3f}"), ("e_self", "e_self", "{:.3f}"), ("e_other", "e_other", "{:.3f}"),
               ("pareto", "Pareto", "{}"), ("status", "status", "{}")]
 OPTION_COLS = [("option", "option", "{}")] + [c for c in LEVEL_COLS if c[0] not in ("method", "level", "e_self")]
+WALL_LOAD_COLS = [("sensor", "sensor", "{}"), ("sph_mm", "SPH dx [mm]", "{:g}"), ("foam_mm", "VOF cell [mm]", "{:g}"),
+                  ("sph_peak", "SPH peak [Pa]", "{:.4g}"), ("foam_peak", "VOF peak [Pa]", "{:.4g}"),
+                  ("peak_ratio", "peak SPH / VOF", "{:.2f}"), ("sph_impulse", "SPH impulse [Pa s]", "{:.4g}"),
+                  ("foam_impulse", "VOF impulse [Pa s]", "{:.4g}"), ("impulse_ratio", "impulse SPH / VOF", "{:.2f}"),
+                  ("window", "impulse window [s]", "{:.4g}")]
 CONV_COLS = [("method", "method", "{}"), ("quantity", "quantity", "{}"), ("f3", "f3 (coarse)", "{:.4g}"),
              ("f2", "f2", "{:.4g}"), ("f1", "f1 (fine)", "{:.4g}"), ("p", "observed order p", "{:.2f}"),
              ("kind", "convergence", "{}"), ("f_ext", "Richardson f_ext", "{:.4g}"),
@@ -403,6 +436,20 @@ def pareto_chart(path: Path, res: dict, scene) -> None:
     plt.close(fig)
 
 
+def wall_load_figure(path: Path, ladder_results: list[dict], scene) -> Path | None:
+    """Each sensor's record at the finest SPH and VOF levels (compare.sensors.sensor_figure, the
+    impulses over VOF's event); None without both ladders or without sensors."""
+    from compare.sensors import read_foam_sensors, read_sph_sensors, sensor_figure, sensor_rows
+    sph = [r for r in ladder_results if r["solver"] == "sph" and r.get("status") != "failed"]
+    foam = [r for r in ladder_results if r["solver"] == "foam" and r.get("status") == "ok"]
+    if not (sph and foam and scene.outputs.sensors):
+        return None
+    a = read_sph_sensors(Path(sph[-1]["folder"]) / "run")
+    b = read_foam_sensors(Path(foam[-1]["folder"]) / "run", scene)
+    labels = (f"SPH {sph[-1]['resolution'] * 1000:g} mm", f"VOF {foam[-1]['resolution'] * 1000:g} mm")
+    return sensor_figure(a, b, scene, path, sensor_rows(a, b, scene), labels=labels)
+
+
 def run_cost(plan: CostPlan, scene, out: Path, cache: Path, scheduler=None, workers: int = 1,
              quiet: bool = False) -> dict:
     """Run (or reuse) every run of the plan and write the study folder; return the summary."""
@@ -417,11 +464,15 @@ def run_cost(plan: CostPlan, scene, out: Path, cache: Path, scheduler=None, work
         write_csv(tmp / "options.csv", res["options"], OPTION_COLS)
         write_csv(tmp / "convergence.csv", res["convergence"], CONV_COLS)
         pareto_chart(tmp / "pareto.png", res, scene)
+        loads_png = wall_load_figure(tmp / "wall_loads.png", lad_res, scene)
         md = [f"# Cost study: {scene.name} ({scene.preset or '-'})", "",
               f"Simulated time {plan.end_time:g} s; {plan.levels} levels per method; SPH dx from "
               f"{plan.sph_dx * 1000:g} mm, VOF cell from {plan.cell * 1000:g} mm, halved each level.", "",
               "## Resolution ladder", "", markdown(res["levels"], LEVEL_COLS), "",
               "## Observed order and GCI (three finest levels)", "", markdown(res["convergence"], CONV_COLS), ""]
+        if res["wall_loads"]:
+            md += ["## Wall loads at the finest levels", "", markdown(res["wall_loads"], WALL_LOAD_COLS), ""]
+            md += ["The finest levels' records: wall_loads.png.", ""] if loads_png else []
         if res["options"]:
             md += [f"## SPH options at dx = {plan.option_dx * 1000:g} mm", "", markdown(res["options"], OPTION_COLS), ""]
         md += ["Definitions: docs/studies.md. Pareto chart: pareto.png.", ""]
