@@ -5,14 +5,19 @@ process with a cold and a warm loop cache.
     .venv/bin/python bench/bench_sph.py [--scene NAME] [--threads 2] [--steps 400]
                                         [--sizes 0.004,0.0017,0.0008] [--preset modern]
                                         [--json out.json] [--start-only] [--against REV]
-                                        [--stages] [--memory DX]
+                                        [--stages] [--memory DX] [--weak [L1,L2,...]]
 
 ``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's
 in alternating fresh processes of the same bench run, and prints their ratios: every speed claim
-is a same-run ratio. ``--stages`` times each compiled stage of a step (neighbour sort, equation
+is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage of a step (neighbour sort, equation
 of state, forces, update, guards) on this tree, and the force loop's traversal floor: the same
 loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`). ``--memory DX`` builds the scene at that dx and
 reports the particles, the bytes per particle of the state and the process's peak memory.
+``--weak`` measures weak scaling: a dam break in a 0.4 m deep flume (bench/flume.toml) at one dx,
+lengthened from 0.71 to 12 m (20 k to 320 k particles), so the wall particles' share stays near
+6-10 % where refining the dam break's tall tank takes it from 32 % to 10 %: how the code's cost
+per step grows with N, apart from the change of mix. Every row set is timed interleaved
+(:func:`measure_many`).
 
 The defaults (scene, sizes, effect-cost dx) are in bench/bench_sph.toml. Compile time is excluded
 from the throughput (each variant is warmed up first). The start-up rows time a fresh Python
@@ -46,22 +51,67 @@ from sph.solver import Simulation  # noqa: E402
 
 
 def measure(scene, steps: int, warm: int = 20, repeats: int = 3) -> dict:
-    sim = Simulation(scene)
-    sim.warm_up()
-    sim._advance(1e9, max_steps=warm)   # leave the initial transient
-    best = math.inf
+    return measure_many([scene], steps, warm, repeats)[0]
+
+
+def measure_many(scenes, steps: int, warm: int = 20, repeats: int = 3) -> list[dict]:
+    """Time per step of each scene's run, best of ``repeats`` x ``steps`` steps after ``warm``.
+    The runs are built first and timed in turn, one round of every run before the next, so a
+    drift of the machine's speed reaches every size alike: measured one size after the other,
+    a shared machine that slows by 10 % during the largest size moves the exponent by 0.04."""
+    sims = []
+    for scene in scenes:
+        sim = Simulation(scene)
+        sim.warm_up()
+        sim._advance(1e9, max_steps=warm)   # leave the initial transient
+        sims.append(sim)
+    best = [math.inf] * len(sims)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        n_steps, code = sim._advance(1e9, max_steps=steps)
-        dt = time.perf_counter() - t0
-        if code != 0:
-            raise RuntimeError(sim.diagnose(code)["message"])
-        best = min(best, dt / n_steps)
-    passes = 2 if scene.numerics.integrator.value == "symplectic" else 1
-    n = sim.x.size
-    return {"dx": scene.numerics.dx, "particles": n, "fluid": sim.num.n_fluid,
-            "seconds_per_step": best, "particle_steps_per_s": n / best,
-            "force_passes_per_s": passes / best, "effects": sim.effect_names()}
+        for k, sim in enumerate(sims):
+            t0 = time.perf_counter()
+            n_steps, code = sim._advance(1e9, max_steps=steps)
+            dt = time.perf_counter() - t0
+            if code != 0:
+                raise RuntimeError(sim.diagnose(code)["message"])
+            best[k] = min(best[k], dt / n_steps)
+    rows = []
+    for scene, sim, per_step in zip(scenes, sims, best):
+        passes = 2 if scene.numerics.integrator.value == "symplectic" else 1
+        n = sim.x.size
+        rows.append({"dx": scene.numerics.dx, "particles": n, "fluid": sim.num.n_fluid,
+                     "seconds_per_step": per_step, "particle_steps_per_s": n / per_step,
+                     "force_passes_per_s": passes / per_step, "effects": sim.effect_names()})
+    return rows
+
+
+def exponents(rows: list[dict]) -> tuple[float, float]:
+    """Least-squares slopes of log(time per step) against log(all particles) and against
+    log(fluid particles)."""
+    c = np.log([r["seconds_per_step"] for r in rows])
+    return (float(np.polyfit(np.log([r["particles"] for r in rows]), c, 1)[0]),
+            float(np.polyfit(np.log([r["fluid"] for r in rows]), c, 1)[0]))
+
+
+def flume_overrides(length: float) -> list[str]:
+    """The weak-scaling scene (bench/flume.toml) at flume length ``length`` [m]: the domain,
+    the far wall and the open top to that length, the column over its first half."""
+    half = 0.5 * length
+    return [f"geometry.domain.upper=[{length},0.4]", f"geometry.walls.0.segments.1.to=[{length},0.0]",
+            f"geometry.walls.0.segments.2.to=[{length},0.4]", f"geometry.openings.0.end=[{length},0.4]",
+            f"geometry.water.0.polygon=[[0.0,0.0],[{half},0.0],[{half},0.2],[0.0,0.2]]"]
+
+
+def print_rows(rows: list[dict], label: str) -> None:
+    for r in rows:
+        print(f"{label}={r[label]:<8g} N={r['particles']:>7d} (fluid {r['fluid']:>7d})  "
+              f"{r['seconds_per_step'] * 1e3:8.3f} ms/step  {r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s  "
+              f"{r['seconds_per_step'] / r['fluid'] * 1e9:6.1f} ns per fluid particle-step  "
+              f"{r['force_passes_per_s']:8.1f} force passes/s", flush=True)
+    if len(rows) > 1:
+        slope, slope_fluid = exponents(rows)
+        share = [1 - r["fluid"] / r["particles"] for r in rows]
+        print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
+              f"wall share {share[0]:.0%} -> {share[-1]:.0%})", flush=True)
 
 
 DEFAULTS = tomllib.loads((Path(__file__).with_suffix(".toml")).read_text())
@@ -74,7 +124,7 @@ import numba
 numba.set_num_threads(int(sys.argv[6]))
 from scenes import load_scene
 from sph.solver import Simulation
-scene = load_scene(sys.argv[2], preset=sys.argv[3] or None, overrides=["numerics.dx=" + sys.argv[4]])
+scene = load_scene(sys.argv[2], preset=sys.argv[3] or None, overrides=json.loads(sys.argv[4]))
 sim = Simulation(scene)
 sim.warm_up()
 sim._advance(1e9, max_steps=20)
@@ -88,9 +138,12 @@ print(json.dumps({"particles": int(sim.x.size), "seconds_per_step": best}))
 
 
 def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, threads: int,
-            rounds: int = 2) -> list[dict]:
+            rounds: int = 2, overrides=None) -> list[dict]:
     """Particle-steps per second of REV's solver and of this tree's, measured alternately in
-    fresh processes (best of ``rounds``), and their ratio."""
+    fresh processes (best of ``rounds``), and their ratio. ``overrides(size)`` gives a size's
+    scene overrides (default: ``numerics.dx=size``); a scene path is this tree's file, which
+    REV's loader reads like any user scene."""
+    overrides = overrides or (lambda size: [f"numerics.dx={size}"])
     best: dict[tuple[float, str], float] = {}
     count: dict[float, int] = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -102,7 +155,7 @@ def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, t
                 for dx in sizes:
                     for label, where in (("rev", tree), ("now", ROOT)):
                         r = subprocess.run([sys.executable, "-c", _THROUGHPUT, str(where), scene, preset or "",
-                                            repr(dx), str(steps), str(threads)],
+                                            json.dumps(overrides(dx)), str(steps), str(threads)],
                                            capture_output=True, text=True, cwd=where, check=True)
                         d = json.loads(r.stdout.strip().splitlines()[-1])
                         count[dx] = d["particles"]
@@ -126,9 +179,10 @@ _FLOOR = None
 
 def traversal_floor():
     """The force loop's structure with the physics taken out: the same half stencil, chunks,
-    kernel value and gradient, scatter into the chunk accumulators and final pass, but one
-    multiply-add per side for the pair terms (m_j F_ij x_ij). What a force pass costs before
-    any effect's arithmetic: the floor of this loop design on this machine."""
+    kernel value and gradient, direct writes into the chunk's own slots and its overflow rows
+    past its end, and the settling of the slots an earlier chunk reaches, but one multiply-add
+    per side for the pair terms (m_j F_ij x_ij). What a force pass costs before any effect's
+    arithmetic: the floor of this loop design on this machine."""
     global _FLOOR
     if _FLOOR is None:
         from numba import njit, prange
@@ -147,29 +201,35 @@ def traversal_floor():
             ax = w.ax
             n = kind.size
             n_chunks = acc.shape[0]
-            ncx = grid.ncx
-            ncy = grid.ncy
-            spans = np.empty((n_chunks, 2), np.int64)
+            row_len = grid.row_len
+            n_rows = grid.n_rows
             starts = chunk_starts(kind, n_chunks)
-            for c in prange(n_chunks):
+            spans = np.empty((n_chunks, 3), np.int64)
+            reached = 0
+            for c in range(n_chunks):
                 lo = starts[c]
                 hi = starts[c + 1]
-                reach = lo
                 if hi > lo:
-                    reach = min(max(cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx], hi), n)
+                    reached = max(reached, cell_start[min(cell[hi - 1] // row_len + R + 1, n_rows) * row_len])
+                reached = min(max(reached, hi), n)
                 spans[c, 0] = lo
-                spans[c, 1] = reach
-                a_c = acc[c]
-                a_c[lo:reach] = 0.0
+                spans[c, 1] = hi
+                spans[c, 2] = reached
+            for c in prange(n_chunks):
+                lo = spans[c, 0]
+                hi = spans[c, 1]
+                over = acc[c]
+                over[hi:spans[c, 2]] = 0.0
+                ax[lo:hi] = 0.0
                 for i in range(lo, hi):
                     if kind[i] == GONE:
                         continue
                     ci = cell[i]
-                    cyi = ci // ncx
-                    cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * ncx, cyi, grid)
+                    cyi = ci // row_len
+                    cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * row_len, cyi, grid)
                     sa = 0.0
                     for cy in range(cyi, cy_hi):
-                        row = cy * ncx
+                        row = cy * row_len
                         j0 = i + 1 if cy == cyi else cell_start[row + cx_lo]
                         for j in range(j0, cell_start[row + cx_hi + 1]):
                             x_ij = x[i] - x[j]
@@ -182,14 +242,16 @@ def traversal_floor():
                             f = prm[F_NORM] * wendland_c2_fq(q) + 0.0 * prm[W_NORM] * wendland_c2_w(q)
                             sa += m[j] * f * x_ij
                             if kj == FLUID:
-                                a_c[j, 0] -= m[i] * f * x_ij
-                    a_c[i, 0] += sa
-            for i in prange(n):
-                t = 0.0
-                for c in range(n_chunks):
-                    if spans[c, 0] <= i < spans[c, 1]:
-                        t += acc[c, i, 0]
-                ax[i] = t
+                                if j < hi:
+                                    ax[j] -= m[i] * f * x_ij
+                                else:
+                                    over[j, 0] -= m[i] * f * x_ij
+                    ax[i] += sa
+            for c in prange(1, n_chunks):
+                for i in range(spans[c, 0], min(spans[c - 1, 2], spans[c, 1])):
+                    for e in range(c):
+                        if spans[e, 1] <= i < spans[e, 2]:
+                            ax[i] += acc[e, i, 0]
         _FLOOR = floor
     return _FLOOR
 
@@ -243,7 +305,8 @@ def memory(scene) -> dict:
     sim._advance(1e9, max_steps=3)
     w = sim.work
     # every per-particle array: both states, the evaluation's results, the sort permutation and
-    # the force loop's chunk accumulators (one row set per thread); the cell list is apart
+    # the force loop's overflow rows (one row set per thread, allocated for every slot but paged
+    # in only past each chunk's end: the peak RSS shows it); the cell list is apart
     arrays = list(sim.state) + list(sim.back) + [a for name, a in w._asdict().items() if name != "cell_start"]
     per = sum(a.nbytes for a in arrays) / sim.x.size
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -294,10 +357,20 @@ def main() -> None:
                     help="measure commit REV's solver and this tree's in the same run; print ratios")
     ap.add_argument("--stages", action="store_true", help="time each compiled stage of a step")
     ap.add_argument("--memory", type=float, default=None, metavar="DX", help="memory at this dx [m]")
+    ap.add_argument("--weak", nargs="?", const=",".join(str(v) for v in DEFAULTS["weak"]["lengths"]),
+                    default=None, metavar="L1,L2,...",
+                    help="weak scaling: the flume of bench_sph.toml at these lengths [m] (default: its lengths)")
     args = ap.parse_args()
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     print(f"threads: {numba.get_num_threads()}, scene: {args.scene}, preset: {args.preset}")
     sizes = [float(v) for v in args.sizes.split(",")]
+    if args.against and args.weak:
+        lengths = [float(v) for v in args.weak.split(",")]
+        rows = against(args.against, str(ROOT / DEFAULTS["weak"]["scene"]), args.preset, lengths, args.steps,
+                       numba.get_num_threads(), overrides=flume_overrides)
+        if args.json:
+            Path(args.json).write_text(json.dumps({"against": args.against, "weak": rows}, indent=2))
+        return
     if args.against:
         rows = against(args.against, args.scene, args.preset, sizes, args.steps, numba.get_num_threads())
         if args.json:
@@ -310,30 +383,31 @@ def main() -> None:
     if args.memory:
         memory(load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={args.memory}"]))
         return
+    if args.weak:
+        lengths = [float(v) for v in args.weak.split(",")]
+        weak_scenes = [load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=args.preset,
+                                  overrides=flume_overrides(L)) for L in lengths]
+        weak = measure_many(weak_scenes, args.steps)
+        for L, r in zip(lengths, weak):
+            r["length"] = L
+        print(f"weak scaling ({DEFAULTS['weak']['scene']}, dx = {weak[0]['dx']} m, the flume lengthened):")
+        print_rows(weak, "length")
+        if args.json:
+            slope, slope_fluid = exponents(weak)
+            Path(args.json).write_text(json.dumps({"threads": numba.get_num_threads(), "preset": args.preset,
+                                                   "weak": weak, "exponent": slope,
+                                                   "exponent_fluid": slope_fluid}, indent=2))
+        return
     start = start_up(args.scene, args.preset, float(args.sizes.split(",")[0]))
     if args.start_only:
         return
-    rows = []
-    for dx in [float(v) for v in args.sizes.split(",")]:
-        scene = load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"])
-        r = measure(scene, args.steps)
-        rows.append(r)
-        print(f"dx={dx:<8g} N={r['particles']:>7d} (fluid {r['fluid']:>7d})  {r['seconds_per_step'] * 1e3:8.3f} ms/step  "
-              f"{r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s  "
-              f"{r['force_passes_per_s']:8.1f} force passes/s", flush=True)
-    if len(rows) > 1:
-        N = np.array([r["particles"] for r in rows], float)
-        c = np.array([r["seconds_per_step"] for r in rows])
-        slope = float(np.polyfit(np.log(N), np.log(c), 1)[0])
-        # the walls' share of the particles falls as dx does (a perimeter against an area), and a
-        # wall particle costs less than a fluid one: the exponent against the fluid particles
-        # separates that from how the code scales
-        Nf = np.array([r["fluid"] for r in rows], float)
-        slope_fluid = float(np.polyfit(np.log(Nf), np.log(c), 1)[0])
-        print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
-              f"fluid share {Nf[0] / N[0]:.0%} -> {Nf[-1] / N[-1]:.0%})")
-    else:
-        slope = slope_fluid = None
+    rows = measure_many([load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"])
+                         for dx in sizes], args.steps)
+    print_rows(rows, "dx")
+    # the walls' share of the particles falls as dx does (a perimeter against an area), and a
+    # wall particle costs less than a fluid one: the exponent against the fluid particles, and
+    # the weak-scaling rows (--weak), separate that from how the code scales
+    slope, slope_fluid = exponents(rows) if len(rows) > 1 else (None, None)
     # the cost of single effects: the same scene with and without one of them, in this run, each
     # pair timed in turn (A, B, A, B) so that a drift of the machine's speed cancels in the ratio
     from sph.effects import build_effects

@@ -19,7 +19,8 @@ The module holds, for that structure only:
   does not name is not in the source, so it is neither compiled nor evaluated;
 - ``force_loop``: each pair within the support once (the half of :mod:`sph.neighbours`'s
   stencil after the particle), both particles' terms from the one kernel evaluation, the
-  particles split into one chunk per thread with its own accumulators (``Work.acc``);
+  particles split into one chunk per thread that writes the rates of its own slots and keeps
+  overflow rows for those past its end (``Work.acc``);
   ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
   ``eos_loop`` (p, and p / rho^2 and m / rho for the pair terms), ``sink_loop`` (only with a
   sink), ``ghost_loop`` (only with a wall model with ghost nodes: mDBC);
@@ -233,13 +234,13 @@ def {name}(i, s, cell, cell_start, grid, prm):
     xi = x[i]
     yi = y[i]
     ci = cell[i]
-    cyi = ci // grid.ncx
-    cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * grid.ncx, cyi, grid)
+    cyi = ci // grid.row_len
+    cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * grid.row_len, cyi, grid)
     sax = 0.0
     say = 0.0
     sdr = 0.0
     for cy in range(cy_lo, cy_hi):
-        row = cy * grid.ncx
+        row = cy * grid.row_len
         for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
             x_ij = xi - x[j]
             y_ij = yi - y[j]
@@ -304,7 +305,7 @@ def sensor_sample(s, p, cell_start, grid, prm, sn, t):
             sw = 0.0
             sp = 0.0
             for cy in range(cy_lo, cy_hi):
-                start = cy * grid.ncx
+                start = cy * grid.row_len
                 for j in range(cell_start[start + cx_lo], cell_start[start + cx_hi + 1]):
                     kj = kind[j]
                     if kj != FLUID and kj != BUFFER:
@@ -393,7 +394,7 @@ def ghost_loop(s, ghost, cell_start, grid, prm):
         su = 0.0
         sv = 0.0
         for cyy in range(cy_lo, cy_hi):
-            row = cyy * grid.ncx
+            row = cyy * grid.row_len
             for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
                 kj = kind[j]
                 if kj != FLUID and kj != BUFFER:
@@ -440,7 +441,24 @@ def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: 
     wall_one = ("                        elif ka == WALL:\n"
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
-    out = [f'''@njit(parallel=True, fastmath=FASTMATH, cache=True)
+    out = [f'''@njit(inline="always")
+def settle(i, sx, sy, sd, s, prm, ax, ay, drho):
+    """Particle i's rates from its pair sums: a fluid particle's plus its particle terms, a wall
+    particle's density rate only, nothing for the rest. The rate arrays come as arguments: numba's
+    parfors do not store reliably into arrays reached through a tuple inside ``prange``."""
+    kind = s.kind
+    if kind[i] == FLUID:
+        a, b, d = fluid_particle(i, s, prm)
+        ax[i] = sx + a
+        ay[i] = sy + b
+        drho[i] = sd + d
+    else:
+        ax[i] = 0.0
+        ay[i] = 0.0
+        drho[i] = {wall_drho}
+
+
+@njit(parallel=True, fastmath=FASTMATH, cache=True)
 def force_loop(s, cell, cell_start, grid, w, prm):
     """Every pair within the kernel support once: j in the half stencil of i (after i in i's
     own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
@@ -451,12 +469,14 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     The chunks hold equal numbers of fluid particles (:func:`chunk_starts`), which do most of
     the work, not equal numbers of particles: walls gather in their own rows of the cell order
     (a tall tank's side walls above the water), and an even split left one thread idle for a
-    tenth of the pass. i's terms add up in registers; j's go into the accumulator rows of i's chunk,
-    ``w.acc[c]``, of which chunk c touches only the slots lo_c <= j < reach_c (its first slot
-    to the end of the stencil rows above its last one), so no two threads write one slot and
-    each zeroes and sums only its span. Then, per particle, the chunks' sums plus the particle
-    terms. Half the candidates and kernel evaluations of summing each particle's full
-    stencil; the pair terms are the same functions."""
+    tenth of the pass. Chunk c owns its slots lo_c <= i < hi_c: i's terms add up in registers,
+    j's go straight into ax, ay, drho while j < hi_c, and into the chunk's overflow rows
+    ``w.acc[c]`` for the R rows past its end (hi_c <= j < reach_c), so no two threads write one
+    slot. Since every term i receives comes from a slot before it, i's sums are complete when
+    the chunk reaches i, unless an earlier chunk's overflow rows cover i: those slots are
+    settled after the loop. The rates are written once per particle, with no pass over
+    per-chunk copies of them. Half the candidates and kernel evaluations of summing each
+    particle's full stencil; the pair terms are the same functions."""
     ax = w.ax
     ay = w.ay
     drho = w.drho
@@ -470,35 +490,49 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     w_norm = prm[W_NORM]
     f_norm = prm[F_NORM]
     support2 = prm[SUPPORT2]
-    ncx = grid.ncx
-    ncy = grid.ncy
-    spans = np.empty((n_chunks, 2), np.int64)
+    row_len = grid.row_len
+    n_rows = grid.n_rows
     starts = chunk_starts(kind, n_chunks)
-    for c in prange(n_chunks):
+    # (lo, hi, reach) per chunk; reach is the largest end of the overflow rows of this chunk and
+    # every one before it (an empty chunk reaches nothing of its own)
+    spans = np.empty((n_chunks, 3), np.int64)
+    reached = 0
+    for c in range(n_chunks):
         lo = starts[c]
         hi = starts[c + 1]
-        reach = lo
         if hi > lo:
-            reach = cell_start[min(cell[hi - 1] // ncx + R + 1, ncy) * ncx]
-            reach = min(max(reach, hi), n)
+            reached = max(reached, cell_start[min(cell[hi - 1] // row_len + R + 1, n_rows) * row_len])
+        reached = min(max(reached, hi), n)
         spans[c, 0] = lo
-        spans[c, 1] = reach
-        acc_c = acc[c]
-        acc_c[lo:reach] = 0.0
+        spans[c, 1] = hi
+        spans[c, 2] = reached
+    for c in prange(n_chunks):
+        lo = spans[c, 0]
+        hi = spans[c, 1]
+        # the slots an earlier chunk's overflow rows reach are settled after the loop
+        settled_from = spans[c - 1, 2] if c > 0 else lo
+        over = acc[c]
+        over[hi:spans[c, 2]] = 0.0
+        ax[lo:hi] = 0.0
+        ay[lo:hi] = 0.0
+        drho[lo:hi] = 0.0
         for i in range(lo, hi):
             ki = kind[i]
             if ki == GONE:
+                ax[i] = 0.0
+                ay[i] = 0.0
+                drho[i] = 0.0
                 continue
             xi = x[i]
             yi = y[i]
             ci = cell[i]
-            cyi = ci // ncx
-            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * ncx, cyi, grid)
+            cyi = ci // row_len
+            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * row_len, cyi, grid)
             sax = 0.0
             say = 0.0
             sdr = 0.0
             for cy in range(cyi, cy_hi):
-                row = cy * ncx
+                row = cy * row_len
                 j0 = i + 1 if cy == cyi else cell_start[row + cx_lo]
                 for j in range(j0, cell_start[row + cx_hi + 1]):
                     x_ij = xi - x[j]
@@ -517,9 +551,14 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                         sax += a
                         say += b
                         sdr += d
-                        acc_c[j, 0] += aj
-                        acc_c[j, 1] += bj
-                        acc_c[j, 2] += dj
+                        if j < hi:
+                            ax[j] += aj
+                            ay[j] += bj
+                            drho[j] += dj
+                        else:
+                            over[j, 0] += aj
+                            over[j, 1] += bj
+                            over[j, 2] += dj
                         continue
                     # any other pair: each end's one-sided terms, from one call site per
                     # function (each body inlined once, which halves the loop's compile time)
@@ -545,31 +584,34 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                             sax += a
                             say += b
                             sdr += d
+                        elif j < hi:
+                            ax[j] += a
+                            ay[j] += b
+                            drho[j] += d
                         else:
-                            acc_c[j, 0] += a
-                            acc_c[j, 1] += b
-                            acc_c[j, 2] += d
-            acc_c[i, 0] += sax
-            acc_c[i, 1] += say
-            acc_c[i, 2] += sdr
-    for i in prange(n):
-        sx = 0.0
-        sy = 0.0
-        sd = 0.0
-        for c in range(n_chunks):
-            if spans[c, 0] <= i < spans[c, 1]:
-                sx += acc[c, i, 0]
-                sy += acc[c, i, 1]
-                sd += acc[c, i, 2]
-        if kind[i] == FLUID:
-            a, b, d = fluid_particle(i, s, prm)
-            ax[i] = sx + a
-            ay[i] = sy + b
-            drho[i] = sd + d
-        else:
-            ax[i] = 0.0
-            ay[i] = 0.0
-            drho[i] = {wall_drho}''', '''@njit(parallel=True, cache=True)
+                            over[j, 0] += a
+                            over[j, 1] += b
+                            over[j, 2] += d
+            if i >= settled_from:
+                settle(i, ax[i] + sax, ay[i] + say, drho[i] + sdr, s, prm, ax, ay, drho)
+            else:
+                ax[i] += sax
+                ay[i] += say
+                drho[i] += sdr
+    # the slots that earlier chunks' overflow rows reach: those rows' sums, then settle
+    for c in prange(1, n_chunks):
+        for i in range(spans[c, 0], min(spans[c - 1, 2], spans[c, 1])):
+            if kind[i] == GONE:
+                continue
+            sx = ax[i]
+            sy = ay[i]
+            sd = drho[i]
+            for e in range(c):
+                if spans[e, 1] <= i < spans[e, 2]:
+                    sx += acc[e, i, 0]
+                    sy += acc[e, i, 1]
+                    sd += acc[e, i, 2]
+            settle(i, sx, sy, sd, s, prm, ax, ay, drho)''', '''@njit(parallel=True, cache=True)
 def eos_loop(rho, m, p, p_rho2, vol, prm):
     """p_i from the equation of state, and the per-particle values of the pair terms."""
     for i in prange(rho.size):
@@ -841,7 +883,7 @@ def interpolate(px, py, s, cell_start, grid, prm, out):
         sv = 0.0
         sp = 0.0
         for cy in range(cy_lo, cy_hi):
-            row = cy * grid.ncx
+            row = cy * grid.row_len
             for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
                 dxk = px[k] - x[j]
                 dyk = py[k] - y[j]

@@ -4,6 +4,14 @@ Cells are 1/CELLS_PER_SUPPORT of the kernel support: the stencil is (2 R + 1)^2 
 which scans 25 h^2 of area per particle instead of 36 h^2 with support-sized cells (the support
 circle is 12.6 h^2); each stencil row is one contiguous range of the cell-sorted arrays
 (:func:`stencil`), which the force loops and the samplers share.
+
+The cell order is row by row, and a row runs along the grid's shorter side (:func:`grid_for`):
+along x in a tall tank, along y in a long flume. A force pass meets each particle again two rows
+after its own, so a row's particles are the data it must keep in cache between the visits; with
+rows along a 12 m flume (4 000 cells of 3 mm, 4 500 particles in the water: 0.45 MB a row, three
+rows past a core's 1 MB L2) a fluid particle's pass cost 5 % more than in a short one, and with
+rows across it (137 cells) the same. In the loops, (cx, cy) name a cell's place in its row and
+its row, whichever axis the rows run along.
 """
 from __future__ import annotations
 
@@ -21,27 +29,30 @@ R = CELLS_PER_SUPPORT
 
 @njit(cache=True, inline="always")
 def cell_of(px, py, grid):
-    """(cx, cy) of the cell holding the point, clipped to the grid."""
-    cx = min(max(int((px - grid.origin_x) * grid.inv_cell), 0), grid.ncx - 1)
-    cy = min(max(int((py - grid.origin_y) * grid.inv_cell), 0), grid.ncy - 1)
-    return cx, cy
+    """(cx, cy), the place in its row and the row of the cell holding the point, clipped to the
+    grid."""
+    ix = int((px - grid.origin_x) * grid.inv_cell)
+    iy = int((py - grid.origin_y) * grid.inv_cell)
+    if grid.rows_along_y:
+        return min(max(iy, 0), grid.row_len - 1), min(max(ix, 0), grid.n_rows - 1)
+    return min(max(ix, 0), grid.row_len - 1), min(max(iy, 0), grid.n_rows - 1)
 
 
 @njit(cache=True, inline="always")
 def stencil(cx, cy, grid):
     """(cy_lo, cy_hi, cx_lo, cx_hi): rows cy_lo <= cy < cy_hi, and in each row the cells
     cx_lo..cx_hi, whose particles are the slots cell_start[row + cx_lo]:cell_start[row + cx_hi + 1]
-    (row = cy * ncx) of the cell-sorted arrays."""
-    return (max(cy - R, 0), min(cy + R + 1, grid.ncy), max(cx - R, 0), min(cx + R, grid.ncx - 1))
+    (row = cy * row_len) of the cell-sorted arrays."""
+    return (max(cy - R, 0), min(cy + R + 1, grid.n_rows), max(cx - R, 0), min(cx + R, grid.row_len - 1))
 
 
 @njit(cache=True, parallel=True)
 def compute_cells(s, grid):
-    """Cell id of each particle; removed (GONE) particles go to the sink cell ncx * ncy past the
-    grid, which no neighbour loop visits (the counting sort puts them last)."""
-    ncx = grid.ncx
-    ncy = grid.ncy
-    sink = ncx * ncy
+    """Cell id of each particle (row * row_len + place in the row); removed (GONE) particles go
+    to the sink cell row_len * n_rows past the grid, which no neighbour loop visits (the counting
+    sort puts them last)."""
+    row_len = grid.row_len
+    sink = row_len * grid.n_rows
     x = s.x
     y = s.y
     kind = s.kind
@@ -50,11 +61,9 @@ def compute_cells(s, grid):
         if kind[i] == GONE:
             cell[i] = sink
             continue
-        cx = int((x[i] - grid.origin_x) * grid.inv_cell) if np.isfinite(x[i]) else 0
-        cy = int((y[i] - grid.origin_y) * grid.inv_cell) if np.isfinite(y[i]) else 0
-        cx = min(max(cx, 0), ncx - 1)
-        cy = min(max(cy, 0), ncy - 1)
-        cell[i] = cy * ncx + cx
+        cx, cy = cell_of(x[i] if np.isfinite(x[i]) else grid.origin_x,
+                         y[i] if np.isfinite(y[i]) else grid.origin_y, grid)
+        cell[i] = cy * row_len + cx
 
 
 @njit(cache=True, parallel=True)
@@ -65,11 +74,13 @@ def _zero(a):
 
 
 @njit(cache=True)
-def counting_sort(cell, cell_start, order):
+def counting_sort(cell, cell_start, order, sorted_cell):
     """Stable counting sort of particles by cell: order[k] is the particle that goes to slot k,
-    cell_start[c]:cell_start[c+1] the slots of cell c. Inclusive counts, then a backward scatter
-    that counts each cell's end down to its start: two passes over the cells, not three (the
-    cells far outnumber the particles in a tall tank: 383 k cells for 26 k particles)."""
+    sorted_cell[k] its cell, cell_start[c]:cell_start[c+1] the slots of cell c. Inclusive counts,
+    then a backward scatter that counts each cell's end down to its start: two passes over the
+    cells, not three (the cells far outnumber the particles in a tall tank: 2.6 M cells for 295 k
+    particles in the dam break at dx = 0.4 mm). The scatter knows each slot's cell, so the cell
+    ids need not travel with the gather."""
     n = cell.size
     _zero(cell_start)
     for i in range(n):
@@ -81,13 +92,16 @@ def counting_sort(cell, cell_start, order):
     cell_start[cell_start.size - 1] = n
     for i in range(n - 1, -1, -1):
         c = cell[i]
-        cell_start[c] -= 1
-        order[cell_start[c]] = i
+        k = cell_start[c] - 1
+        cell_start[c] = k
+        order[k] = i
+        sorted_cell[k] = c
 
 
 @njit(cache=True, parallel=True)
 def gather(order, a, b):
-    """b[k] = a[order[k]] for every array of the state, in one parallel pass (one launch of
+    """b[k] = a[order[k]] for every array of the state but the cell ids (the counting sort writes
+    those in cell order), in one parallel pass (one launch of
     the thread pool, not one per array). numba's parfors do not store reliably into arrays
     reached through a tuple inside ``prange``, nor into arrays bound by tuple-unpacking, so
     each array is bound to its own name first, one assignment each (as in every parallel
@@ -100,7 +114,6 @@ def gather(order, a, b):
     a_m = a.m
     a_kind = a.kind
     a_pid = a.pid
-    a_cell = a.cell
     a_vx0 = a.vx0
     a_vy0 = a.vy0
     a_rho0 = a.rho0
@@ -112,7 +125,6 @@ def gather(order, a, b):
     b_m = b.m
     b_kind = b.kind
     b_pid = b.pid
-    b_cell = b.cell
     b_vx0 = b.vx0
     b_vy0 = b.vy0
     b_rho0 = b.rho0
@@ -126,7 +138,6 @@ def gather(order, a, b):
         b_m[k] = a_m[o]
         b_kind[k] = a_kind[o]
         b_pid[k] = a_pid[o]
-        b_cell[k] = a_cell[o]
         b_vx0[k] = a_vx0[o]
         b_vy0[k] = a_vy0[o]
         b_rho0[k] = a_rho0[o]
@@ -136,32 +147,34 @@ def gather(order, a, b):
 def sort_by_cell(s, back, cell_start, order, grid):
     """Cell ids, counting sort, and the state gathered into ``back`` in cell order."""
     compute_cells(s, grid)
-    counting_sort(s.cell, cell_start, order)
+    counting_sort(s.cell, cell_start, order, back.cell)
     gather(order, s, back)
 
 
 def grid_for(box, x: np.ndarray, y: np.ndarray, support: float) -> Grid:
     """The cell list's grid: cells of support / CELLS_PER_SUPPORT covering the box
-    (x0, y0, x1, y1) and every particle, with a support's margin. The solver's box is the domain
-    with its walls (:func:`sph.guards.wall_box`), not the guard box, which reaches a domain's
-    height above an open top: that would double a tank's cells, and the counting sort's passes
-    over them, for the rare splash. A particle outside the grid counts in the nearest edge cell
-    (:func:`compute_cells`), where the stencils still find its neighbours (every candidate's
-    distance is tested; its neighbours beyond the edge share its edge cells): a splash costs
-    candidates while it is out, not correctness."""
+    (x0, y0, x1, y1) and every particle, with a support's margin, its rows along the shorter
+    side. The solver's box is the domain with its walls (:func:`sph.guards.wall_box`), not the
+    guard box, which reaches a domain's height above an open top: that would double a tank's
+    cells, and the counting sort's passes over them, for the rare splash. A particle outside the
+    grid counts in the nearest edge cell (:func:`compute_cells`), where the stencils still find
+    its neighbours (every candidate's distance is tested; its neighbours beyond the edge share its
+    edge cells): a splash costs candidates while it is out, not correctness."""
     x0, y0, x1, y1 = box
     xs = np.concatenate([x, [x0, x1]])
     ys = np.concatenate([y, [y0, y1]])
     cs = support / CELLS_PER_SUPPORT
     gx0, gy0 = float(xs.min() - support), float(ys.min() - support)
-    ncx = int(math.ceil((xs.max() + support - gx0) / cs))
-    ncy = int(math.ceil((ys.max() + support - gy0) / cs))
-    return Grid(gx0, gy0, 1.0 / cs, ncx, ncy)
+    nx = int(math.ceil((xs.max() + support - gx0) / cs))
+    ny = int(math.ceil((ys.max() + support - gy0) / cs))
+    if ny < nx:
+        return Grid(gx0, gy0, 1.0 / cs, ny, nx, True)
+    return Grid(gx0, gy0, 1.0 / cs, nx, ny, False)
 
 
 def empty_state(n: int) -> State:
     f = np.empty
-    return State(f(n), f(n), f(n), f(n), f(n), f(n), f(n, np.int32), f(n, np.int64), f(n, np.int64),
+    return State(f(n), f(n), f(n), f(n), f(n), f(n), f(n, np.int32), f(n, np.int64), f(n, np.int32),
                  f(n), f(n), f(n))
 
 

@@ -176,13 +176,13 @@ class Simulation:
         pa = self.particles
         n = pa.n
         self.state = State(pa.x.copy(), pa.y.copy(), pa.vx.copy(), pa.vy.copy(), pa.rho.copy(), pa.m.copy(),
-                           pa.kind.copy(), pa.pid.copy(), np.zeros(n, np.int64), pa.vx.copy(), pa.vy.copy(),
+                           pa.kind.copy(), pa.pid.copy(), np.zeros(n, np.int32), pa.vx.copy(), pa.vy.copy(),
                            pa.rho.copy())
         self.back = empty_state(n)
         self.next_pid = int(pa.pid.max()) + 1 if n else 0
         self.grid = grid_for(G.wall_box(self.scene), pa.x, pa.y, self.num.support)
         # one cell past the grid: the sink of removed particles (neighbours.compute_cells)
-        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy, shifting=self.shifting,
+        self.work = work_arrays(n, self.grid.row_len * self.grid.n_rows, shifting=self.shifting,
                                 ghost=self._ghost_table())
         self.bounds = G.bounds_for(self.scene, self.num.support)
 
@@ -266,7 +266,7 @@ class Simulation:
         self.state = State(*(np.ascontiguousarray(arrays[name]) for name in STATE_FIELDS))
         n = self.state.x.size
         self.back = empty_state(n)
-        self.work = work_arrays(n, self.grid.ncx * self.grid.ncy, self.work.acc.shape[0],
+        self.work = work_arrays(n, self.grid.row_len * self.grid.n_rows, self.work.acc.shape[0],
                                 *(arrays[name] for name in ("p", "ax", "ay", "drho")), shifting=self.shifting,
                                 ghost=self.work.ghost)
 
@@ -276,7 +276,7 @@ class Simulation:
     def drop_removed(self) -> float:
         """Drop the particles outlets removed (GONE; the last evaluation sorted them into the sink
         cell at the arrays' end), adding their volume to ``outflow_volume``. Returns it [m^2]."""
-        n_keep = int(self.work.cell_start[self.grid.ncx * self.grid.ncy])
+        n_keep = int(self.work.cell_start[self.grid.row_len * self.grid.n_rows])
         if n_keep >= self.x.size:
             return 0.0
         gone = self.kind[n_keep:] == P.GONE

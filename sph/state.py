@@ -4,7 +4,7 @@
   solver holds two of them, the current one and a scratch one of the same size; the evaluation
   gathers the current one into the scratch one in cell order and the two swap.
 - :class:`Work`: per-particle results of an evaluation (pressure, accelerations, density rate)
-  and the cell list (``cell_start``, ``order``), and the force loop's per-chunk accumulators
+  and the cell list (``cell_start``, ``order``), and the force loop's per-chunk overflow rows
   (``acc``, one chunk per thread: :func:`force_accumulators`); not reordered.
 - :class:`Fields`: what an effect's pair or particle function reads (positions, velocities,
   density, pressure, mass, kind, and two per-particle values the equation-of-state stage derives
@@ -33,7 +33,7 @@ class State(NamedTuple):
     m: np.ndarray
     kind: np.ndarray     # int32: FLUID, WALL, GONE, BUFFER (sph.effects.base)
     pid: np.ndarray      # int64: the particle's identity, kept through every reorder
-    cell: np.ndarray     # int64: cell id (sph.neighbours.compute_cells)
+    cell: np.ndarray     # int32: cell id (sph.neighbours.compute_cells)
     vx0: np.ndarray
     vy0: np.ndarray
     rho0: np.ndarray
@@ -47,9 +47,10 @@ class Work(NamedTuple):
     ax: np.ndarray
     ay: np.ndarray
     drho: np.ndarray
-    cell_start: np.ndarray   # int64, ncx * ncy + 2: the slots of each cell, then the sink cell
-    order: np.ndarray        # int64: the counting sort's permutation
-    acc: np.ndarray          # (chunks, n, 3): each force-loop chunk's pair sums (ax, ay, drho)
+    cell_start: np.ndarray   # int32, row_len * n_rows + 2: the slots of each cell, then the sink cell
+    order: np.ndarray        # int32: the counting sort's permutation
+    acc: np.ndarray          # (chunks, n, 3): each force-loop chunk's pair sums (ax, ay, drho) for
+                             # the slots past its end that it reaches (only those rows are touched)
     p_rho2: np.ndarray       # p / rho^2, with p (the EOS stage): the pressure gradient's terms
     vol: np.ndarray          # m / rho: the volume V_j of the diffusion terms
     shift: np.ndarray        # (n, 2) the particle shifting's displacements [m]; (0, 2) without one
@@ -101,8 +102,9 @@ class Grid(NamedTuple):
     origin_x: float      # [m]
     origin_y: float      # [m]
     inv_cell: float      # 1 / cell size [1/m]
-    ncx: int
-    ncy: int
+    row_len: int         # cells in a row of the cell order
+    n_rows: int          # rows
+    rows_along_y: bool   # a row runs along y (the cells (ix, iy) in order ix * row_len + iy), else x
 
 
 class Bounds(NamedTuple):
@@ -116,8 +118,10 @@ def empty_like_state(s: State) -> State:
 
 
 def force_accumulators(n: int, chunks: int | None = None) -> np.ndarray:
-    """The force loop's accumulators for n particles: one (ax, ay, drho) row set per chunk, a
-    chunk per thread of numba's pool (sph.compose's ``force_loop``)."""
+    """The force loop's overflow rows for n particles: one (ax, ay, drho) row set per chunk, a
+    chunk per thread of numba's pool (sph.compose's ``force_loop``). Allocated for every slot,
+    since how far past its end a chunk reaches depends on the state; a chunk touches only the
+    R rows of the cell order past its last slot, so the rest is never paged in."""
     if chunks is None:
         import numba
         chunks = numba.get_num_threads()
@@ -146,7 +150,7 @@ def work_arrays(n: int, n_cells: int, chunks: int | None = None, p=None, ax=None
     the ghost-node table as given (set-up data, by particle id), else empty."""
     def arr(a):
         return np.zeros(n) if a is None else np.ascontiguousarray(a, float)
-    return Work(arr(p), arr(ax), arr(ay), arr(drho), np.zeros(n_cells + 2, np.int64),
-                np.zeros(n, np.int64), force_accumulators(n, chunks), np.zeros(n), np.zeros(n),
+    return Work(arr(p), arr(ax), arr(ay), arr(drho), np.zeros(n_cells + 2, np.int32),
+                np.zeros(n, np.int32), force_accumulators(n, chunks), np.zeros(n), np.zeros(n),
                 np.zeros((n if shifting else 0, 2)),
                 np.zeros((0, 2)) if ghost is None else np.ascontiguousarray(ghost, float))

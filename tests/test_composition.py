@@ -180,10 +180,10 @@ def _full_stencil_sums(sim):
             if s.kind[i] != FLUID and s.kind[i] != WALL:
                 continue
             ci = cell[i]
-            cyi = ci // grid.ncx
-            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * grid.ncx, cyi, grid)
+            cyi = ci // grid.row_len
+            cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * grid.row_len, cyi, grid)
             for cy in range(cy_lo, cy_hi):
-                row = cy * grid.ncx
+                row = cy * grid.row_len
                 for j in range(cell_start[row + cx_lo], cell_start[row + cx_hi + 1]):
                     x_ij = s.x[i] - s.x[j]
                     y_ij = s.y[i] - s.y[j]
@@ -267,8 +267,9 @@ def test_the_loop_cache_drops_modules_unused_for_two_weeks(tmp_path):
 
 
 def test_the_state_gather_moves_every_array():
-    """The neighbour sort's gather (one parallel pass over all twelve arrays of the state) against
-    numpy's fancy indexing, for a random permutation, with the threads numba has."""
+    """The neighbour sort's gather (one parallel pass over the state's arrays but the cell ids,
+    which the counting sort writes) against numpy's fancy indexing, for a random permutation,
+    with the threads numba has."""
     import numpy as np
 
     from sph.neighbours import empty_state, gather
@@ -279,7 +280,31 @@ def test_the_state_gather_moves_every_array():
         arr[:] = rng.integers(0, 1000, n) if arr.dtype.kind == "i" else rng.normal(size=n)
     for arr in b:
         arr[:] = 0
-    order = rng.permutation(n).astype(np.int64)
+    order = rng.permutation(n).astype(np.int32)
     gather(order, a, b)
     for name, aa, bb in zip(a._fields, a, b):
+        if name == "cell":
+            assert not bb.any(), "the gather leaves the cell ids to the counting sort"
+            continue
         assert np.array_equal(bb, aa[order]), name
+
+
+def test_the_counting_sort_is_numpys_stable_argsort():
+    """The neighbour sort's counting sort against numpy's stable argsort: the permutation, the
+    cell ids it writes in slot order, and each cell's slots, for random cells with empty ones
+    between (and the sink cell past the grid)."""
+    import numpy as np
+
+    from sph.neighbours import counting_sort
+    n, n_cells = 20011, 50000
+    rng = np.random.default_rng(1)
+    cell = rng.integers(0, n_cells + 1, n).astype(np.int32)
+    cell_start = np.full(n_cells + 2, -1, np.int32)
+    order = np.zeros(n, np.int32)
+    sorted_cell = np.zeros(n, np.int32)
+    counting_sort(cell, cell_start, order, sorted_cell)
+    expected = np.argsort(cell, kind="stable")
+    assert np.array_equal(order, expected)
+    assert np.array_equal(sorted_cell, cell[expected])
+    assert np.array_equal(cell_start[:-1], np.searchsorted(cell[expected], np.arange(n_cells + 1)))
+    assert cell_start[-1] == n
