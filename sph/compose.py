@@ -458,6 +458,20 @@ def settle(i, sx, sy, sd, s, prm, ax, ay, drho):
         drho[i] = {wall_drho}
 
 
+@njit(inline="always")
+def deposit(j, hi, a, b, d, ax, ay, drho, over):
+    """j's terms from a pair of a chunk ending at slot hi: into j's rates for one of the chunk's
+    own slots, else into the chunk's overflow rows."""
+    if j < hi:
+        ax[j] += a
+        ay[j] += b
+        drho[j] += d
+    else:
+        over[j, 0] += a
+        over[j, 1] += b
+        over[j, 2] += d
+
+
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
 def force_loop(s, cell, cell_start, grid, w, prm):
     """Every pair within the kernel support once: j in the half stencil of i (after i in i's
@@ -551,14 +565,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                         sax += a
                         say += b
                         sdr += d
-                        if j < hi:
-                            ax[j] += aj
-                            ay[j] += bj
-                            drho[j] += dj
-                        else:
-                            over[j, 0] += aj
-                            over[j, 1] += bj
-                            over[j, 2] += dj
+                        deposit(j, hi, aj, bj, dj, ax, ay, drho, over)
                         continue
                     # any other pair: each end's one-sided terms, from one call site per
                     # function (each body inlined once, which halves the loop's compile time)
@@ -584,14 +591,8 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                             sax += a
                             say += b
                             sdr += d
-                        elif j < hi:
-                            ax[j] += a
-                            ay[j] += b
-                            drho[j] += d
                         else:
-                            over[j, 0] += a
-                            over[j, 1] += b
-                            over[j, 2] += d
+                            deposit(j, hi, a, b, d, ax, ay, drho, over)
             if i >= settled_from:
                 settle(i, ax[i] + sax, ay[i] + say, drho[i] + sdr, s, prm, ax, ay, drho)
             else:
