@@ -7,11 +7,11 @@ circle is 12.6 h^2); each stencil row is one contiguous range of the cell-sorted
 
 The cell order is row by row, and a row runs along the grid's shorter side (:func:`grid_for`):
 along x in a tall tank, along y in a long flume. A force pass meets each particle again two rows
-after its own, so a row's particles are the data it must keep in cache between the visits; with
-rows along a 12 m flume (4 000 cells of 3 mm, 4 500 particles in the water: 0.45 MB a row, three
-rows past a core's 1 MB L2) a fluid particle's pass cost 5 % more than in a short one, and with
-rows across it (137 cells) the same. In the loops, (cx, cy) name a cell's place in its row and
-its row, whichever axis the rows run along.
+after its own, so a row's particles are the data it must keep in cache between the visits. Along
+a 12 m flume a row is 4 000 cells of 3 mm with 4 500 particles in the water (0.45 MB; three rows
+overflow a core's 1 MB L2); across it a row is 137 cells, and a step took 4 % less (both orders
+timed in one process). In the loops, (cx, cy) name a cell's place in its row and its row,
+whichever axis the rows run along.
 """
 from __future__ import annotations
 
