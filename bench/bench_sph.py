@@ -93,12 +93,16 @@ def exponents(rows: list[dict]) -> tuple[float, float]:
 
 
 def flume_overrides(length: float) -> list[str]:
-    """The weak-scaling scene (bench/flume.toml) at flume length ``length`` [m]: the domain,
-    the far wall and the open top to that length, the column over its first half."""
+    """The weak-scaling scene (bench_sph.toml's ``weak.scene``) at flume length ``length`` [m]:
+    the domain, the far wall and the open top to that length, the column over its first half;
+    the wall height and the water depth are the file's."""
+    raw = tomllib.loads((ROOT / DEFAULTS["weak"]["scene"]).read_text())
+    top = raw["geometry"]["domain"]["upper"][1]
+    depth = max(y for _, y in raw["geometry"]["water"][0]["polygon"])
     half = 0.5 * length
-    return [f"geometry.domain.upper=[{length},0.4]", f"geometry.walls.0.segments.1.to=[{length},0.0]",
-            f"geometry.walls.0.segments.2.to=[{length},0.4]", f"geometry.openings.0.end=[{length},0.4]",
-            f"geometry.water.0.polygon=[[0.0,0.0],[{half},0.0],[{half},0.2],[0.0,0.2]]"]
+    return [f"geometry.domain.upper=[{length},{top}]", f"geometry.walls.0.segments.1.to=[{length},0.0]",
+            f"geometry.walls.0.segments.2.to=[{length},{top}]", f"geometry.openings.0.end=[{length},{top}]",
+            f"geometry.water.0.polygon=[[0.0,0.0],[{half},0.0],[{half},{depth}],[0.0,{depth}]]"]
 
 
 def print_rows(rows: list[dict], label: str) -> None:
@@ -189,7 +193,7 @@ def traversal_floor():
 
         from sph.effects.base import F_NORM, FLUID, GONE, INV_H, SUPPORT2, W_NORM
         from sph.kernels import wendland_c2_fq, wendland_c2_w
-        from sph.neighbours import R, chunk_starts, stencil
+        from sph.neighbours import chunk_spans, stencil
 
         @njit(parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
         def floor(s, cell, cell_start, grid, w, prm):
@@ -199,22 +203,9 @@ def traversal_floor():
             y = s.y
             m = s.m
             ax = w.ax
-            n = kind.size
             n_chunks = acc.shape[0]
             row_len = grid.row_len
-            n_rows = grid.n_rows
-            starts = chunk_starts(kind, n_chunks)
-            spans = np.empty((n_chunks, 3), np.int64)
-            reached = 0
-            for c in range(n_chunks):
-                lo = starts[c]
-                hi = starts[c + 1]
-                if hi > lo:
-                    reached = max(reached, cell_start[min(cell[hi - 1] // row_len + R + 1, n_rows) * row_len])
-                reached = min(max(reached, hi), n)
-                spans[c, 0] = lo
-                spans[c, 1] = hi
-                spans[c, 2] = reached
+            spans = chunk_spans(kind, cell, cell_start, grid, n_chunks)
             for c in prange(n_chunks):
                 lo = spans[c, 0]
                 hi = spans[c, 1]
@@ -364,8 +355,8 @@ def main() -> None:
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     print(f"threads: {numba.get_num_threads()}, scene: {args.scene}, preset: {args.preset}")
     sizes = [float(v) for v in args.sizes.split(",")]
-    if args.against and args.weak:
-        lengths = [float(v) for v in args.weak.split(",")]
+    lengths = [float(v) for v in args.weak.split(",")] if args.weak else []
+    if args.against and lengths:
         rows = against(args.against, str(ROOT / DEFAULTS["weak"]["scene"]), args.preset, lengths, args.steps,
                        numba.get_num_threads(), overrides=flume_overrides)
         if args.json:
@@ -383,8 +374,7 @@ def main() -> None:
     if args.memory:
         memory(load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={args.memory}"]))
         return
-    if args.weak:
-        lengths = [float(v) for v in args.weak.split(",")]
+    if lengths:
         weak_scenes = [load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=args.preset,
                                   overrides=flume_overrides(L)) for L in lengths]
         weak = measure_many(weak_scenes, args.steps)

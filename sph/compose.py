@@ -215,7 +215,7 @@ from numba import njit, prange
 from sph.effects.base import BUFFER, F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
-from sph.neighbours import R, cell_of, chunk_starts, sort_by_cell, stencil
+from sph.neighbours import cell_of, chunk_spans, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -480,7 +480,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     (``fluid_pair_both``); otherwise the fluid pair terms for a fluid particle, the wall pair
     terms' density rate for a wall particle, each from its own side (f(j, i, -x_ij, ...));
     none for two wall or two buffer particles (the effect contract, sph.effects.base).
-    The chunks hold equal numbers of fluid particles (:func:`chunk_starts`), which do most of
+    The chunks hold equal numbers of fluid particles (:func:`chunk_spans`), which do most of
     the work, not equal numbers of particles: walls gather in their own rows of the cell order
     (a tall tank's side walls above the water), and an even split left one thread idle for a
     tenth of the pass. Chunk c owns its slots lo_c <= i < hi_c: i's terms add up in registers,
@@ -498,28 +498,13 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     kind = s.kind
     x = s.x
     y = s.y
-    n = kind.size
     n_chunks = acc.shape[0]
     inv_h = prm[INV_H]
     w_norm = prm[W_NORM]
     f_norm = prm[F_NORM]
     support2 = prm[SUPPORT2]
     row_len = grid.row_len
-    n_rows = grid.n_rows
-    starts = chunk_starts(kind, n_chunks)
-    # (lo, hi, reach) per chunk; reach is the largest end of the overflow rows of this chunk and
-    # every one before it (an empty chunk reaches nothing of its own)
-    spans = np.empty((n_chunks, 3), np.int64)
-    reached = 0
-    for c in range(n_chunks):
-        lo = starts[c]
-        hi = starts[c + 1]
-        if hi > lo:
-            reached = max(reached, cell_start[min(cell[hi - 1] // row_len + R + 1, n_rows) * row_len])
-        reached = min(max(reached, hi), n)
-        spans[c, 0] = lo
-        spans[c, 1] = hi
-        spans[c, 2] = reached
+    spans = chunk_spans(kind, cell, cell_start, grid, n_chunks)
     for c in prange(n_chunks):
         lo = spans[c, 0]
         hi = spans[c, 1]
@@ -533,10 +518,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
         for i in range(lo, hi):
             ki = kind[i]
             if ki == GONE:
-                ax[i] = 0.0
-                ay[i] = 0.0
-                drho[i] = 0.0
-                continue
+                continue    # its rates stay zero: the sink cell is in no stencil
             xi = x[i]
             yi = y[i]
             ci = cell[i]

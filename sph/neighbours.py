@@ -203,3 +203,27 @@ def chunk_starts(kind, n_chunks):
         c += 1
     starts[n_chunks] = n
     return starts
+
+
+@njit(cache=True)
+def chunk_spans(kind, cell, cell_start, grid, n_chunks):
+    """(lo, hi, reach) of each force-loop chunk: its slots lo <= i < hi (:func:`chunk_starts`) and
+    the end of the slots that its half stencils reach past hi (the R rows above its last slot's
+    row), the largest over the chunk and every one before it, so that ``reach`` of chunk c - 1 is
+    where chunk c's slots stop receiving terms from earlier chunks (an empty chunk reaches
+    nothing of its own)."""
+    starts = chunk_starts(kind, n_chunks)
+    n = kind.size
+    row_len = grid.row_len
+    spans = np.empty((n_chunks, 3), np.int64)
+    reached = 0
+    for c in range(n_chunks):
+        lo = starts[c]
+        hi = starts[c + 1]
+        if hi > lo:
+            reached = max(reached, cell_start[min(cell[hi - 1] // row_len + R + 1, grid.n_rows) * row_len])
+        reached = min(max(reached, hi), n)
+        spans[c, 0] = lo
+        spans[c, 1] = hi
+        spans[c, 2] = reached
+    return spans
