@@ -9,9 +9,11 @@ process with a cold and a warm loop cache.
 
 ``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's
 in alternating fresh processes of the same bench run, and prints their ratios: every speed claim
-is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage of a step (neighbour sort, equation
-of state, forces, update, guards) on this tree, and the force loop's traversal floor: the same
-loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`). ``--memory DX`` builds the scene at that dx and
+is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage of a step (cell ids, counting sort,
+gather, equation of state, forces, update, guards) on this tree at each size (with ``--weak``, at
+each flume length), and the force loop's traversal floor: the same loop with the pair physics
+replaced by one multiply-add (:func:`traversal_floor`); the ns per particle of each stage at the
+largest size over the smallest's shows which stage's cost per particle grows with N. ``--memory DX`` builds the scene at that dx and
 reports the particles, the bytes per particle of the state and the process's peak memory.
 ``--weak`` measures weak scaling: a dam break in a 0.4 m deep flume (bench/flume.toml) at one dx,
 lengthened from 0.71 to 12 m (20 k to 320 k particles), so the wall particles' share stays near
@@ -114,8 +116,10 @@ def print_rows(rows: list[dict], label: str) -> None:
     if len(rows) > 1:
         slope, slope_fluid = exponents(rows)
         share = [1 - r["fluid"] / r["particles"] for r in rows]
+        mix = float(np.polyfit(np.log([r["particles"] for r in rows]), np.log([r["fluid"] for r in rows]), 1)[0])
         print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
-              f"wall share {share[0]:.0%} -> {share[-1]:.0%})", flush=True)
+              f"wall share {share[0]:.0%} -> {share[-1]:.0%}: a cost proportional to the fluid particles "
+              f"reads N^{mix:.3f})", flush=True)
 
 
 DEFAULTS = tomllib.loads((Path(__file__).with_suffix(".toml")).read_text())
@@ -247,44 +251,68 @@ def traversal_floor():
     return _FLOOR
 
 
-def stages(scene, repeats: int = 30) -> dict:
-    """Milliseconds per call of each compiled stage of a Verlet step, on this tree."""
-    from sph.integrators import verlet_update
+def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
+    """Milliseconds per call of each compiled stage of a Verlet step (the neighbour sort split
+    into its three passes), on this tree, for each scene: the runs are built first, then every
+    stage of every run is timed in turn, ``rounds`` times, the best of each kept (as
+    :func:`measure_many`, so a drift of the machine reaches every size alike). Printed as ms
+    per call and ns per particle; with several sizes, the last size's ns per particle over the
+    first's: a stage whose cost per particle grows with N shows there."""
     from sph.guards import guard
-    from sph.neighbours import sort_by_cell
+    from sph.integrators import verlet_update
+    from sph.neighbours import compute_cells, counting_sort, gather
     from sph.state import fields
-    sim = Simulation(scene)
-    sim.warm_up()
-    sim._advance(1e9, max_steps=20)
-    mod, w, prm = sim.compiled.module, sim.work, sim.prm
-    dt = float(sim.info[5])
 
-    def sort():
-        sort_by_cell(sim.state, sim.back, w.cell_start, w.order, sim.grid)
-        sim.state, sim.back = sim.back, sim.state
-
-    calls = {
-        "neighbour sort (cells, counting sort, gather)": sort,
-        "equation of state": lambda: mod.eos_loop(sim.state.rho, sim.state.m, w.p, w.p_rho2, w.vol, prm),
-        "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w), sim.state.cell,
-                                                                   w.cell_start, sim.grid, w, prm),
-        "  of which the traversal floor (no pair physics)": lambda: traversal_floor()(
-            fields(sim.state, w), sim.state.cell, w.cell_start, sim.grid, w, prm),
-        "update (Verlet)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
-        "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
-    }
-    out = {}
-    for name, fn in calls.items():
-        fn()
-        t0 = time.perf_counter()
-        for _ in range(repeats):
-            fn()
-        out[name] = (time.perf_counter() - t0) / repeats * 1e3
-    total = sum(v for k, v in out.items() if not k.startswith(" "))
-    print(f"stages at N = {sim.x.size} ({numba.get_num_threads()} threads), ms per call:")
-    for name, ms in out.items():
-        print(f"  {name:<48} {ms:8.3f} ms  {ms / total:6.1%}")
-    return {"particles": int(sim.x.size), "ms": out}
+    def calls_for(sim):
+        mod, w, prm = sim.compiled.module, sim.work, sim.prm
+        dt = float(sim.info[5])
+        return {
+            "cell ids": lambda: compute_cells(sim.state, sim.grid),
+            "counting sort (one thread)": lambda: counting_sort(sim.state.cell, w.cell_start, w.order, sim.back.cell),
+            "gather (the state in cell order)": lambda: gather(w.order, sim.state, sim.back),
+            "equation of state": lambda: mod.eos_loop(sim.state.rho, sim.state.m, w.p, w.p_rho2, w.vol, prm),
+            "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w), sim.state.cell,
+                                                                       w.cell_start, sim.grid, w, prm),
+            "  of which the traversal floor (no pair physics)": lambda: traversal_floor()(
+                fields(sim.state, w), sim.state.cell, w.cell_start, sim.grid, w, prm),
+            "update (Verlet, dt = 0)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
+            "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
+        }
+    sims = []
+    for scene in scenes:
+        sim = Simulation(scene)
+        sim.warm_up()
+        sim._advance(1e9, max_steps=20)
+        sims.append(sim)
+    # the gather writes the spare state from the sorted one; the state is already in cell order,
+    # so the permutation is the identity and every stage leaves the state as it found it
+    calls = [calls_for(sim) for sim in sims]
+    best = [{name: math.inf for name in c} for c in calls]
+    for _ in range(rounds):
+        for c, b in zip(calls, best):
+            for name, fn in c.items():
+                fn()
+                t0 = time.perf_counter()
+                for _ in range(repeats):
+                    fn()
+                b[name] = min(b[name], (time.perf_counter() - t0) / repeats * 1e3)
+    rows = [{"particles": int(sim.x.size), "fluid": int(sim.num.n_fluid), "ms": b} for sim, b in zip(sims, best)]
+    sizes = "  ".join(f"{r['particles']:>16d}" for r in rows)
+    fluid = "  ".join(f"{r['fluid']:>16d}" for r in rows)
+    print(f"stages ({numba.get_num_threads()} threads), ms per call | ns per particle, at N = ")
+    print(f"  {'':<48} {sizes}" + ("   last/first per particle" if len(rows) > 1 else ""))
+    print(f"  {'(fluid particles)':<48} {fluid}" + (
+        f"   {(rows[-1]['fluid'] / rows[-1]['particles']) / (rows[0]['fluid'] / rows[0]['particles']):6.3f}"
+        if len(rows) > 1 else ""))
+    for name in best[0]:
+        cells = "  ".join(f"{r['ms'][name]:7.3f} |{r['ms'][name] / r['particles'] * 1e6:6.1f}" for r in rows)
+        grow = (rows[-1]["ms"][name] / rows[-1]["particles"]) / (rows[0]["ms"][name] / rows[0]["particles"])
+        print(f"  {name:<48} {cells}" + (f"   {grow:6.3f}" if len(rows) > 1 else ""))
+    totals = [sum(v for k, v in r["ms"].items() if not k.startswith(" ")) for r in rows]
+    cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(totals, rows))
+    print(f"  {'sum of the stages':<48} {cells}" + (
+        f"   {(totals[-1] / rows[-1]['particles']) / (totals[0] / rows[0]['particles']):6.3f}" if len(rows) > 1 else ""))
+    return rows
 
 
 def memory(scene) -> dict:
@@ -368,8 +396,12 @@ def main() -> None:
             Path(args.json).write_text(json.dumps({"against": args.against, "rows": rows}, indent=2))
         return
     if args.stages:
-        for dx in sizes:
-            stages(load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"]))
+        scenes = ([load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=args.preset, overrides=flume_overrides(L))
+                   for L in lengths] if lengths else
+                  [load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"]) for dx in sizes])
+        rows = stages(scenes)
+        if args.json:
+            Path(args.json).write_text(json.dumps({"threads": numba.get_num_threads(), "stages": rows}, indent=2))
         return
     if args.memory:
         memory(load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={args.memory}"]))
