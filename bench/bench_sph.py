@@ -94,6 +94,17 @@ def exponents(rows: list[dict]) -> tuple[float, float]:
             float(np.polyfit(np.log([r["fluid"] for r in rows]), c, 1)[0]))
 
 
+def kind_costs(rows: list[dict]) -> tuple[float, float, float]:
+    """The least-squares fit of time per step = a N_fluid + b N_wall over the rows (relative
+    residuals): (a, b) in seconds per particle-step, and the largest relative residual. A cost
+    linear in the particle counts fits every size; one that grows faster than N at large N shows
+    as a residual that the two terms cannot absorb, or as a negative b."""
+    t = np.array([r["seconds_per_step"] for r in rows])
+    a = np.array([[r["fluid"], r["particles"] - r["fluid"]] for r in rows], float) / t[:, None]
+    (cost_fluid, cost_wall), *_ = np.linalg.lstsq(a, np.ones(len(rows)), rcond=None)
+    return float(cost_fluid), float(cost_wall), float(np.abs(a @ [cost_fluid, cost_wall] - 1).max())
+
+
 def flume_overrides(length: float) -> list[str]:
     """The weak-scaling scene (bench_sph.toml's ``weak.scene``) at flume length ``length`` [m]:
     the domain, the far wall and the open top to that length, the column over its first half;
@@ -120,6 +131,10 @@ def print_rows(rows: list[dict], label: str) -> None:
         print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
               f"wall share {share[0]:.0%} -> {share[-1]:.0%}: a cost proportional to the fluid particles "
               f"reads N^{mix:.3f})", flush=True)
+    if len(rows) > 2:
+        cost_fluid, cost_wall, worst = kind_costs(rows)
+        print(f"time per step = a N_fluid + b N_wall: a = {cost_fluid * 1e9:.1f} ns per fluid particle-step, "
+              f"b = {cost_wall * 1e9:.1f} ns per wall particle-step, within {worst:.1%} at every size", flush=True)
 
 
 DEFAULTS = tomllib.loads((Path(__file__).with_suffix(".toml")).read_text())
@@ -418,7 +433,8 @@ def main() -> None:
             slope, slope_fluid = exponents(weak)
             Path(args.json).write_text(json.dumps({"threads": numba.get_num_threads(), "preset": args.preset,
                                                    "weak": weak, "exponent": slope,
-                                                   "exponent_fluid": slope_fluid}, indent=2))
+                                                   "exponent_fluid": slope_fluid,
+                                                   "fluid_wall_costs_fit": kind_costs(weak)}, indent=2))
         return
     start = start_up(args.scene, args.preset, float(args.sizes.split(",")[0]))
     if args.start_only:
@@ -469,6 +485,7 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump({"threads": numba.get_num_threads(), "scene": args.scene, "preset": args.preset,
                        "start_up": start, "sizes": rows, "exponent": slope, "exponent_fluid": slope_fluid,
+                       "fluid_wall_costs_fit": kind_costs(rows) if len(rows) > 2 else None,
                        "effect_cost_ratio": ratios},
                       fh, indent=2)
 

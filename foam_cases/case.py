@@ -110,9 +110,12 @@ def write_case(scene: Scene, out: Path, cell: float | None = None, force: bool =
     with atomic_folder(out, force, kind="foam case") as tmp:
         for sub in ("system", "constant", "0"):
             (tmp / sub).mkdir()
-        # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution
-        write_foam_file(tmp / "system/controlDict",   # replaced below, with the patches
-                        dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, st.keep, dz)))
+        # system files first: the mesh tools need controlDict, checkMesh fvSchemes/fvSolution;
+        # the mesh and the cellZones are written in ASCII, the solver's fields in binary (the
+        # solver's controlDict, with the patches, is written last)
+        write_foam_file(tmp / "system/controlDict",
+                        dicts.control_dict(scene, cell, dicts.function_objects(scene, grid, st.keep, dz),
+                                           write_format="ascii"))
         write_foam_file(tmp / "system/fvSchemes", dicts.fv_schemes())
         write_foam_file(tmp / "system/fvSolution", dicts.fv_solution())
         kinds = meshing.write_msh(st, tmp / "mesh.msh", dz)
@@ -154,8 +157,8 @@ def write_case(scene: Scene, out: Path, cell: float | None = None, force: bool =
 
         files = dicts.case_files(scene, grid, st.keep, dz, cell, kinds, alpha, U, inlet_values)
         for rel, data in files.items():
-            if rel in ("system/fvSchemes", "system/fvSolution"):
-                continue   # already written
+            if rel in ("system/fvSchemes", "system/fvSolution", "system/controlDict"):
+                continue   # already written; the solver's controlDict after the mesh tools
             write_foam_file(tmp / rel, data, field=rel in FIELD_FILES, class_=CLASSES.get(rel))
         (tmp / "case.foam").write_text("")
         zones = {}
@@ -166,6 +169,7 @@ def write_case(scene: Scene, out: Path, cell: float | None = None, force: bool =
             if sorted(zones) != sorted(want) or not all(zones.values()):
                 raise FoamError(f"topoSet made the cellZones {zones} of the scene's effects; "
                                 f"expected non-empty zones {want} (see log.topoSet in the case)")
+        write_foam_file(tmp / "system/controlDict", files["system/controlDict"])
 
         exact_area = sum(geo.polygon_area(geo.water_polygon(scene.geometry, w)) for w in scene.geometry.water)
         water_mesh = float(np.sum(alpha * volumes))
