@@ -10,6 +10,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
+# under pytest-xdist (one worker per core, pyproject.toml), one numba thread per worker and per
+# process a test starts: two workers' parallel loops on two threads each would oversubscribe the
+# cores. Set before any test module imports numba, which reads it once.
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
 
 def run_cli(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     """Run ``python -m sphvof ARGS`` as a user would; return the completed process."""
