@@ -192,8 +192,10 @@ RUN = ["-m", "sphvof", "run", "dam_break", "--set", "numerics.dx=0.008", "--set"
 
 
 def _env():
+    # two threads, so two force chunks: the configuration a user runs (the suite's workers run
+    # one numba thread each, tests/conftest.py)
     env = dict(os.environ)
-    env.setdefault("NUMBA_NUM_THREADS", "2")
+    env["NUMBA_NUM_THREADS"] = "2"
     return env
 
 

@@ -27,8 +27,10 @@ CONSTANT_HEAD = ["-m", "sphvof", "run", "sluice_gate", "--preset", "constant_hea
 
 
 def _env():
+    # two threads, so two force chunks: the configuration a user runs (the suite's workers run
+    # one numba thread each, tests/conftest.py)
     env = dict(os.environ)
-    env.setdefault("NUMBA_NUM_THREADS", "2")
+    env["NUMBA_NUM_THREADS"] = "2"
     return env
 
 
