@@ -7,17 +7,18 @@ process with a cold and a warm loop cache.
                                         [--json out.json] [--start-only] [--against REV]
                                         [--stages] [--memory DX] [--weak [L1,L2,...]]
 
-``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's
-in alternating fresh processes of the same bench run, and prints their ratios: every speed claim
-is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage of a step (cell ids, counting sort,
-gather, equation of state, forces, update, guards) on this tree at each size (with ``--weak``, at
-each flume length), and the force loop's traversal floor: the same loop with the pair physics
-replaced by one multiply-add (:func:`traversal_floor`); the ns per particle of each stage at the
-largest size over the smallest's shows which stage's cost per particle grows with N. ``--memory DX`` builds the scene at that dx and
-reports the particles, the bytes per particle of the state and the process's peak memory.
+``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's in
+alternating fresh processes of the same bench run, and prints their ratios: every speed claim is a
+same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage
+of a step (cell ids, counting sort, gather, equation of state, forces, update, guards) on this
+tree at each size (with ``--weak``, at each flume length), and the force loop's traversal floor:
+the same loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`); the ns
+per particle of each stage at the largest size over the smallest's shows which stage's cost per
+particle grows with N. ``--memory DX`` builds the scene at that dx and reports the particles, the
+bytes per particle of the state and the process's peak memory.
 ``--weak`` measures weak scaling: a dam break in a 0.4 m deep flume (bench/flume.toml) at one dx,
 lengthened from 0.71 to 12 m (20 k to 320 k particles), so the wall particles' share stays near
-6-10 % where refining the dam break's tall tank takes it from 32 % to 10 %: how the code's cost
+6-11 % where refining the dam break's tall tank takes it from 32 % to 10 %: how the code's cost
 per step grows with N, apart from the change of mix. Every row set is timed interleaved
 (:func:`measure_many`).
 
