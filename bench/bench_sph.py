@@ -53,6 +53,15 @@ from scenes import load_scene  # noqa: E402
 from sph.solver import Simulation  # noqa: E402
 
 
+def warmed(scene, steps: int = 20) -> Simulation:
+    """The scene's run, its loops compiled (or loaded) and ``steps`` steps taken: past the start's
+    transient, and with every stage's arrays in place."""
+    sim = Simulation(scene)
+    sim.warm_up()
+    sim._advance(1e9, max_steps=steps)
+    return sim
+
+
 def measure(scene, steps: int, warm: int = 20, repeats: int = 3) -> dict:
     return measure_many([scene], steps, warm, repeats)[0]
 
@@ -62,12 +71,7 @@ def measure_many(scenes, steps: int, warm: int = 20, repeats: int = 3) -> list[d
     The runs are built first and timed in turn, one round of every run before the next, so a
     drift of the machine's speed reaches every size alike: measured one size after the other,
     a shared machine that slows by 10 % during the largest size moves the exponent by 0.04."""
-    sims = []
-    for scene in scenes:
-        sim = Simulation(scene)
-        sim.warm_up()
-        sim._advance(1e9, max_steps=warm)   # leave the initial transient
-        sims.append(sim)
+    sims = [warmed(scene, warm) for scene in scenes]
     best = [math.inf] * len(sims)
     for _ in range(repeats):
         for k, sim in enumerate(sims):
@@ -87,12 +91,15 @@ def measure_many(scenes, steps: int, warm: int = 20, repeats: int = 3) -> list[d
     return rows
 
 
+def log_slope(rows: list[dict], x: str, y: str) -> float:
+    """Least-squares slope of log(row[y]) against log(row[x])."""
+    return float(np.polyfit(np.log([r[x] for r in rows]), np.log([r[y] for r in rows]), 1)[0])
+
+
 def exponents(rows: list[dict]) -> tuple[float, float]:
     """Least-squares slopes of log(time per step) against log(all particles) and against
     log(fluid particles)."""
-    c = np.log([r["seconds_per_step"] for r in rows])
-    return (float(np.polyfit(np.log([r["particles"] for r in rows]), c, 1)[0]),
-            float(np.polyfit(np.log([r["fluid"] for r in rows]), c, 1)[0]))
+    return log_slope(rows, "particles", "seconds_per_step"), log_slope(rows, "fluid", "seconds_per_step")
 
 
 def kind_costs(rows: list[dict]) -> tuple[float, float, float]:
@@ -128,7 +135,7 @@ def print_rows(rows: list[dict], label: str) -> None:
     if len(rows) > 1:
         slope, slope_fluid = exponents(rows)
         share = [1 - r["fluid"] / r["particles"] for r in rows]
-        mix = float(np.polyfit(np.log([r["particles"] for r in rows]), np.log([r["fluid"] for r in rows]), 1)[0])
+        mix = log_slope(rows, "particles", "fluid")
         print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
               f"wall share {share[0]:.0%} -> {share[-1]:.0%}: a cost proportional to the fluid particles "
               f"reads N^{mix:.3f})", flush=True)
@@ -294,12 +301,7 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
             "update (Verlet, dt = 0)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
             "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
         }
-    sims = []
-    for scene in scenes:
-        sim = Simulation(scene)
-        sim.warm_up()
-        sim._advance(1e9, max_steps=20)
-        sims.append(sim)
+    sims = [warmed(scene) for scene in scenes]
     # the gather writes the spare state from the sorted one; the state is already in cell order,
     # so the permutation is the identity and every stage leaves the state as it found it
     calls = [calls_for(sim) for sim in sims]
@@ -313,21 +315,23 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
                     fn()
                 b[name] = min(b[name], (time.perf_counter() - t0) / repeats * 1e3)
     rows = [{"particles": int(sim.x.size), "fluid": int(sim.num.n_fluid), "ms": b} for sim, b in zip(sims, best)]
+
+    def growth(values) -> str:
+        """The last size's value per particle over the first's (nothing for one size)."""
+        if len(rows) < 2:
+            return ""
+        return f"   {(values[-1] / rows[-1]['particles']) / (values[0] / rows[0]['particles']):6.3f}"
     sizes = "  ".join(f"{r['particles']:>16d}" for r in rows)
     fluid = "  ".join(f"{r['fluid']:>16d}" for r in rows)
     print(f"stages ({numba.get_num_threads()} threads), ms per call | ns per particle, at N = ")
     print(f"  {'':<48} {sizes}" + ("   last/first per particle" if len(rows) > 1 else ""))
-    print(f"  {'(fluid particles)':<48} {fluid}" + (
-        f"   {(rows[-1]['fluid'] / rows[-1]['particles']) / (rows[0]['fluid'] / rows[0]['particles']):6.3f}"
-        if len(rows) > 1 else ""))
+    print(f"  {'(fluid particles)':<48} {fluid}" + growth([r["fluid"] for r in rows]))
     for name in best[0]:
         cells = "  ".join(f"{r['ms'][name]:7.3f} |{r['ms'][name] / r['particles'] * 1e6:6.1f}" for r in rows)
-        grow = (rows[-1]["ms"][name] / rows[-1]["particles"]) / (rows[0]["ms"][name] / rows[0]["particles"])
-        print(f"  {name:<48} {cells}" + (f"   {grow:6.3f}" if len(rows) > 1 else ""))
+        print(f"  {name:<48} {cells}" + growth([r["ms"][name] for r in rows]))
     totals = [sum(v for k, v in r["ms"].items() if not k.startswith(" ")) for r in rows]
     cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(totals, rows))
-    print(f"  {'sum of the stages':<48} {cells}" + (
-        f"   {(totals[-1] / rows[-1]['particles']) / (totals[0] / rows[0]['particles']):6.3f}" if len(rows) > 1 else ""))
+    print(f"  {'sum of the stages':<48} {cells}" + growth(totals))
     return rows
 
 
@@ -335,9 +339,7 @@ def memory(scene) -> dict:
     """Particles, bytes per particle of the state arrays, and the peak memory of building the
     scene and taking a few steps."""
     import resource
-    sim = Simulation(scene)
-    sim.warm_up()
-    sim._advance(1e9, max_steps=3)
+    sim = warmed(scene, 3)
     w = sim.work
     # every per-particle array: both states, the evaluation's results, the sort permutation and
     # the force loop's overflow rows (one row set per thread, allocated for every slot but paged
