@@ -4,7 +4,7 @@ process with a cold and a warm loop cache.
 
     .venv/bin/python bench/bench_sph.py [--scene NAME] [--threads 2] [--steps 400]
                                         [--sizes 0.004,0.0017,0.0008] [--preset modern]
-                                        [--json out.json] [--start-only] [--against REV]
+                                        [--rounds 3] [--json out.json] [--start-only] [--against REV]
                                         [--stages] [--memory DX] [--weak [L1,L2,...]]
 
 ``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's in
@@ -46,47 +46,39 @@ import numba
 import numpy as np
 
 # this checkout's packages, not an editable install of another one (`python bench/...` puts only
-# bench/ on sys.path)
+# bench/ on sys.path), and bench/ itself when this file is loaded by path (the tests)
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if str(Path(__file__).resolve().parent) not in sys.path:
+    sys.path.append(str(Path(__file__).resolve().parent))
 
+import bench_timing  # noqa: E402
 from scenes import load_scene  # noqa: E402
 from sph.solver import Simulation  # noqa: E402
 
 
 def warmed(scene, steps: int = 20) -> Simulation:
-    """The scene's run, its loops compiled (or loaded) and ``steps`` steps taken: past the start's
-    transient, and with every stage's arrays in place."""
-    sim = Simulation(scene)
-    sim.warm_up()
-    sim._advance(1e9, max_steps=steps)
-    return sim
-
-
-def measure(scene, steps: int, warm: int = 20, repeats: int = 3) -> dict:
-    return measure_many([scene], steps, warm, repeats)[0]
+    """The scene's run, warmed (:func:`bench_timing.warmed`)."""
+    return bench_timing.warmed(Simulation(scene), steps)
 
 
 def measure_many(scenes, steps: int, warm: int = 20, repeats: int = 3) -> list[dict]:
-    """Time per step of each scene's run, best of ``repeats`` x ``steps`` steps after ``warm``.
+    """Time per step of each scene's run, best of ``repeats`` x ``steps`` steps after ``warm``,
+    and the median of the rounds (how far the machine's speed moved during the run).
     The runs are built first and timed in turn, one round of every run before the next, so a
     drift of the machine's speed reaches every size alike: measured one size after the other,
-    a shared machine that slows by 10 % during the largest size moves the exponent by 0.04."""
+    a shared machine that slows by 10 % during the largest size moves the exponent by 0.04.
+    The host's speed changes within minutes (at 320 k particles a 200-step round takes 7-10 s),
+    so more, shorter rounds (``--rounds``) give each size more chances at the fast state."""
     sims = [warmed(scene, warm) for scene in scenes]
-    best = [math.inf] * len(sims)
-    for _ in range(repeats):
-        for k, sim in enumerate(sims):
-            t0 = time.perf_counter()
-            n_steps, code = sim._advance(1e9, max_steps=steps)
-            dt = time.perf_counter() - t0
-            if code != 0:
-                raise RuntimeError(sim.diagnose(code)["message"])
-            best[k] = min(best[k], dt / n_steps)
+    rounds = bench_timing.time_rounds(sims, steps, repeats)
     rows = []
-    for scene, sim, per_step in zip(scenes, sims, best):
+    for scene, sim, per_round in zip(scenes, sims, rounds):
+        per_step = min(per_round)
         passes = 2 if scene.numerics.integrator.value == "symplectic" else 1
         n = sim.x.size
         rows.append({"dx": scene.numerics.dx, "particles": n, "fluid": sim.num.n_fluid,
-                     "seconds_per_step": per_step, "particle_steps_per_s": n / per_step,
+                     "seconds_per_step": per_step, "seconds_per_step_median": float(np.median(per_round)),
+                     "rounds": len(per_round), "particle_steps_per_s": n / per_step,
                      "force_passes_per_s": passes / per_step, "effects": sim.effect_names()})
     return rows
 
@@ -131,7 +123,9 @@ def print_rows(rows: list[dict], label: str) -> None:
         print(f"{label}={r[label]:<8g} N={r['particles']:>7d} (fluid {r['fluid']:>7d})  "
               f"{r['seconds_per_step'] * 1e3:8.3f} ms/step  {r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s  "
               f"{r['seconds_per_step'] / r['fluid'] * 1e9:6.1f} ns per fluid particle-step  "
-              f"{r['force_passes_per_s']:8.1f} force passes/s", flush=True)
+              f"{r['force_passes_per_s']:8.1f} force passes/s  "
+              f"(best of {r['rounds']} rounds; median {r['seconds_per_step_median'] / r['seconds_per_step'] - 1:+.0%})",
+              flush=True)
     if len(rows) > 1:
         slope, slope_fluid = exponents(rows)
         share = [1 - r["fluid"] / r["particles"] for r in rows]
@@ -149,22 +143,18 @@ DEFAULTS = tomllib.loads((Path(__file__).with_suffix(".toml")).read_text())
 ROOT = Path(__file__).resolve().parents[1]
 
 _THROUGHPUT = """
-import json, math, sys, time
+import json, sys
 sys.path.insert(0, sys.argv[1])
+sys.path.append(sys.argv[7])
 import numba
 numba.set_num_threads(int(sys.argv[6]))
 from scenes import load_scene
 from sph.solver import Simulation
+from bench_timing import time_rounds, warmed
 scene = load_scene(sys.argv[2], preset=sys.argv[3] or None, overrides=json.loads(sys.argv[4]))
-sim = Simulation(scene)
-sim.warm_up()
-sim._advance(1e9, max_steps=20)
-best = math.inf
-for _ in range(3):
-    t0 = time.perf_counter()
-    n, code = sim._advance(1e9, max_steps=int(sys.argv[5]))
-    best = min(best, (time.perf_counter() - t0) / max(n, 1))
-print(json.dumps({"particles": int(sim.x.size), "seconds_per_step": best}))
+sim = warmed(Simulation(scene))
+(rounds,) = time_rounds([sim], int(sys.argv[5]), 3)
+print(json.dumps({"particles": int(sim.x.size), "seconds_per_step": min(rounds)}))
 """
 
 
@@ -186,7 +176,8 @@ def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, t
                 for dx in sizes:
                     for label, where in (("rev", tree), ("now", ROOT)):
                         r = subprocess.run([sys.executable, "-c", _THROUGHPUT, str(where), scene, preset or "",
-                                            json.dumps(overrides(dx)), str(steps), str(threads)],
+                                            json.dumps(overrides(dx)), str(steps), str(threads),
+                                            str(Path(__file__).resolve().parent)],
                                            capture_output=True, text=True, cwd=where, check=True)
                         d = json.loads(r.stdout.strip().splitlines()[-1])
                         count[dx] = d["particles"]
@@ -332,7 +323,45 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
     totals = [sum(v for k, v in r["ms"].items() if not k.startswith(" ")) for r in rows]
     cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(totals, rows))
     print(f"  {'sum of the stages':<48} {cells}" + growth(totals))
+    # the gather on a state already in cell order is a copy: per particle it reads and writes
+    # every state array but the cell ids, and reads the permutation
+    moved = [2 * sum(a.itemsize for name, a in sim.state._asdict().items() if name != "cell")
+             + sim.work.order.itemsize for sim in sims]
+    rates = [b * r["particles"] / (r["ms"]["gather (the state in cell order)"] * 1e-3) / 1e9
+             for b, r in zip(moved, rows)]
+    memory_rate = copy_bandwidth()
+    print(f"  memory traffic: the gather moves {moved[0]} B per particle, at "
+          + " | ".join(f"{v:.1f}" for v in rates)
+          + f" GB/s; a parallel copy of 2 x {COPY_BYTES >> 20} MB (main memory, past every cache): "
+          f"{memory_rate:.1f} GB/s")
+    for r, rate in zip(rows, rates):
+        r["gather_gb_per_s"] = rate
+    rows[0]["main_memory_copy_gb_per_s"] = memory_rate
     return rows
+
+
+COPY_BYTES = 128 << 20
+
+
+def copy_bandwidth(repeats: int = 5) -> float:
+    """GB/s (read plus written) of a parallel copy between two arrays of ``COPY_BYTES`` each,
+    best of ``repeats``: what streaming a state that does not fit the caches can reach on this
+    machine, the reference for the streaming stages' rate at the largest sizes."""
+    from numba import njit, prange
+
+    @njit(parallel=True)
+    def copy(a, b):
+        for k in prange(a.size):
+            b[k] = a[k]
+    a = np.ones(COPY_BYTES // 8)
+    b = np.empty_like(a)
+    copy(a, b)
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        copy(a, b)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * COPY_BYTES / best / 1e9
 
 
 def memory(scene) -> dict:
@@ -383,7 +412,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=DEFAULTS["scene"])
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--steps", type=int, default=None,
+                    help="steps per timed round (default: bench_sph.toml's steps; with --weak, its weak.steps)")
+    ap.add_argument("--rounds", type=int, default=None,
+                    help="timed rounds of every size, interleaved, the best counting (default: bench_sph.toml's)")
     ap.add_argument("--sizes", default=",".join(str(v) for v in DEFAULTS["sizes"]),
                     help="dx values [m] (default: bench_sph.toml)")
     ap.add_argument("--preset", default=DEFAULTS["preset"])
@@ -398,6 +430,10 @@ def main() -> None:
                     default=None, metavar="L1,L2,...",
                     help="weak scaling: the flume of bench_sph.toml at these lengths [m] (default: its lengths)")
     args = ap.parse_args()
+    # the weak rows' rounds are interleaved in one process; --against times whole processes
+    timing = DEFAULTS["weak"] if args.weak and not args.against else DEFAULTS
+    args.steps = timing["steps"] if args.steps is None else args.steps
+    args.rounds = timing["rounds"] if args.rounds is None else args.rounds
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     print(f"threads: {numba.get_num_threads()}, scene: {args.scene}, preset: {args.preset}")
     sizes = [float(v) for v in args.sizes.split(",")]
@@ -427,7 +463,7 @@ def main() -> None:
     if lengths:
         weak_scenes = [load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=args.preset,
                                   overrides=flume_overrides(L)) for L in lengths]
-        weak = measure_many(weak_scenes, args.steps)
+        weak = measure_many(weak_scenes, args.steps, repeats=args.rounds)
         for L, r in zip(lengths, weak):
             r["length"] = L
         print(f"weak scaling ({DEFAULTS['weak']['scene']}, dx = {weak[0]['dx']} m, the flume lengthened):")
@@ -443,25 +479,23 @@ def main() -> None:
     if args.start_only:
         return
     rows = measure_many([load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={dx}"])
-                         for dx in sizes], args.steps)
+                         for dx in sizes], args.steps, repeats=args.rounds)
     print_rows(rows, "dx")
     # the walls' share of the particles falls as dx does (a perimeter against an area), and a
     # wall particle costs less than a fluid one: the exponent against the fluid particles, and
     # the weak-scaling rows (--weak), separate that from how the code scales
     slope, slope_fluid = exponents(rows) if len(rows) > 1 else (None, None)
     # the cost of single effects: the same scene with and without one of them, in this run, each
-    # pair timed in turn (A, B, A, B) so that a drift of the machine's speed cancels in the ratio
+    # pair built once and timed in turn, round by round (A, B, A, B, ...), so that a drift of the
+    # machine's speed reaches both alike and cancels in the ratio
     from sph.effects import build_effects
     base = load_scene(args.scene, preset=args.preset, overrides=[f"numerics.dx={args.effect_dx}"])
     ratios = {}
 
-    def cost_ratio(a, b, rounds: int = 2) -> float:
-        """min time per step of b over that of a, timed alternately."""
-        ta, tb = [], []
-        for _ in range(rounds):
-            ta.append(measure(a, args.steps)["seconds_per_step"])
-            tb.append(measure(b, args.steps)["seconds_per_step"])
-        return min(tb) / min(ta)
+    def cost_ratio(a, b) -> float:
+        """Best time per step of b over that of a, in interleaved rounds."""
+        row_a, row_b = measure_many([a, b], DEFAULTS["effect_steps"], repeats=DEFAULTS["effect_rounds"])
+        return row_b["seconds_per_step"] / row_a["seconds_per_step"]
     required = {e.name for e in build_effects(base) if e.role in ("equation_of_state", "density", "wall_model")}
     needed = {r for e in build_effects(base) for r in e.requires}
     for name in base.effects.enabled():

@@ -38,3 +38,37 @@ def test_the_weak_scaling_flume_keeps_its_wall_share():
     assert abs(f1 / f0 - lengths[-1] / lengths[0]) < 0.05 * lengths[-1] / lengths[0], counts
     share0, share1 = 1 - f0 / n0, 1 - f1 / n1
     assert share1 > share0 / 2, (share0, share1)
+
+
+def test_the_bench_keeps_every_round_and_reports_the_best_and_the_median():
+    """measure_many times ``repeats`` rounds of every run and reports the best round's time per
+    step (the throughput) beside the rounds' median (how far the machine's speed moved): the
+    best can be no slower than the median, and both are times of real steps (positive, finite).
+    The weak rows' defaults are many short rounds (bench_sph.toml)."""
+    from scenes import load_scene
+    bench = _bench()
+    scene = load_scene("dam_break", preset="modern", overrides=["numerics.dx=0.01"])
+    (row,) = bench.measure_many([scene], steps=3, warm=2, repeats=4)
+    assert row["rounds"] == 4
+    assert 0.0 < row["seconds_per_step"] <= row["seconds_per_step_median"] < np.inf
+    assert row["particle_steps_per_s"] == row["particles"] / row["seconds_per_step"]
+    weak = bench.DEFAULTS["weak"]
+    assert weak["rounds"] > bench.DEFAULTS["rounds"] and weak["steps"] < bench.DEFAULTS["steps"]
+
+
+def test_the_pair_layouts_bench_compares_one_computation():
+    """bench/pair_layouts.py times one force pass with the fields in separate arrays, packed in
+    records and reached through a sort index: its ratios mean something only if the three
+    compute the same rates (to round-off: 1e-12 of the largest, the same sums in the same order),
+    and those rates are not zero (the column is jittered and moved, so pressure, viscosity and
+    diffusion all act)."""
+    spec = importlib.util.spec_from_file_location("pair_layouts", ROOT / "bench" / "pair_layouts.py")
+    layouts = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(layouts)
+    n, calls, rates = layouts.passes(0.1)
+    assert set(calls) == {"separate", "packed", "indexed"} and n == 25 * 100
+    ref = rates["separate"]
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    assert (scale > 0).all()
+    for name, r in rates.items():
+        assert np.abs((r - ref) / scale).max() < 1e-12, name
