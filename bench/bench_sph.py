@@ -7,9 +7,9 @@ process with a cold and a warm loop cache.
                                         [--rounds 3] [--json out.json] [--start-only] [--against REV]
                                         [--stages] [--memory DX] [--weak [L1,L2,...]]
 
-``--against REV`` measures the named commit's solver (a temporary git worktree) and this tree's in
-alternating fresh processes of the same bench run, and prints their ratios: every speed claim is a
-same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage
+``--against REV`` measures the named commit's solver (imported from a temporary git worktree) and
+this tree's in one process, their runs timed in interleaved rounds, and prints their ratios: every
+speed claim is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage
 of a step (cell ids, counting sort, gather, equation of state, forces, update, guards) on this
 tree at each size (with ``--weak``, at each flume length), and the force loop's traversal floor:
 the same loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`); the ns
@@ -32,6 +32,7 @@ absolute numbers across runs.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -142,57 +143,74 @@ def print_rows(rows: list[dict], label: str) -> None:
 DEFAULTS = tomllib.loads((Path(__file__).with_suffix(".toml")).read_text())
 ROOT = Path(__file__).resolve().parents[1]
 
-_THROUGHPUT = """
-import json, sys
-sys.path.insert(0, sys.argv[1])
-sys.path.append(sys.argv[7])
-import numba
-numba.set_num_threads(int(sys.argv[6]))
-from scenes import load_scene
-from sph.solver import Simulation
-from bench_timing import time_rounds, warmed
-scene = load_scene(sys.argv[2], preset=sys.argv[3] or None, overrides=json.loads(sys.argv[4]))
-sim = warmed(Simulation(scene))
-(rounds,) = time_rounds([sim], int(sys.argv[5]), 3)
-print(json.dumps({"particles": int(sim.x.size), "seconds_per_step": min(rounds)}))
-"""
+# the checkout's top-level packages (pyproject.toml's): what --against imports from the other
+# commit's tree
+TREE_PACKAGES = tuple(sorted({name.split(".")[0] for name in tomllib.loads(
+    (ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]}))
 
 
-def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, threads: int,
-            rounds: int = 2, overrides=None) -> list[dict]:
-    """Particle-steps per second of REV's solver and of this tree's, measured alternately in
-    fresh processes (best of ``rounds``), and their ratio. ``overrides(size)`` gives a size's
-    scene overrides (default: ``numerics.dx=size``); a scene path is this tree's file, which
-    REV's loader reads like any user scene."""
+@contextlib.contextmanager
+def packages_from(tree: Path):
+    """Inside the block, ``import sph`` (and every other package of the checkout) imports
+    ``tree``'s: this process's modules of those packages are set aside and put back afterwards.
+    What was built inside keeps its own modules (a Simulation made here runs ``tree``'s loops
+    after the block); the loops numba compiles for ``tree`` live in its own files and in
+    generated modules named by a digest of its sources, so the two trees share no compiled code."""
+    ours = {name: mod for name, mod in sys.modules.items() if name.split(".")[0] in TREE_PACKAGES}
+    for name in ours:
+        del sys.modules[name]
+    sys.path.insert(0, str(tree))
+    try:
+        yield
+    finally:
+        sys.path.remove(str(tree))
+        for name in [n for n in sys.modules if n.split(".")[0] in TREE_PACKAGES]:
+            del sys.modules[name]
+        sys.modules.update(ours)
+
+
+def against(rev: str, scene: str, preset: str, sizes: list[float], steps: int, rounds: int = 15,
+            overrides=None, label: str = "dx") -> list[dict]:
+    """Particle-steps per second of REV's solver and of this tree's, both in this process: REV's
+    packages imported from a temporary git worktree (:func:`packages_from`), every run of both
+    built and warmed, then timed in ``rounds`` interleaved rounds of ``steps`` steps (REV and
+    this tree alternating at each size, the best round of each), and their ratio. The host's
+    speed changes within minutes; measured in separate processes, one commit's runs can fall in
+    a slow spell and the other's not, where here every round of one run has a round of the other
+    beside it. ``overrides(size)`` gives a size's scene overrides (default:
+    ``numerics.dx=size``); a scene path is this tree's file, which REV's loader reads like any
+    user scene."""
+    import importlib
+
     overrides = overrides or (lambda size: [f"numerics.dx={size}"])
-    best: dict[tuple[float, str], float] = {}
-    count: dict[float, int] = {}
+    sims = {}
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "rev"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(tree), rev],
                        check=True, capture_output=True)
         try:
-            for _ in range(rounds):
+            with packages_from(tree):
+                rev_load = importlib.import_module("scenes").load_scene
+                rev_simulation = importlib.import_module("sph.solver").Simulation
                 for dx in sizes:
-                    for label, where in (("rev", tree), ("now", ROOT)):
-                        r = subprocess.run([sys.executable, "-c", _THROUGHPUT, str(where), scene, preset or "",
-                                            json.dumps(overrides(dx)), str(steps), str(threads),
-                                            str(Path(__file__).resolve().parent)],
-                                           capture_output=True, text=True, cwd=where, check=True)
-                        d = json.loads(r.stdout.strip().splitlines()[-1])
-                        count[dx] = d["particles"]
-                        pps = d["particles"] / d["seconds_per_step"]
-                        best[(dx, label)] = max(best.get((dx, label), 0.0), pps)
+                    sims[(dx, "rev")] = bench_timing.warmed(rev_simulation(
+                        rev_load(scene, preset=preset or None, overrides=overrides(dx))))
+            for dx in sizes:
+                sims[(dx, "now")] = warmed(load_scene(scene, preset=preset or None, overrides=overrides(dx)))
+            keys = [(dx, label) for dx in sizes for label in ("rev", "now")]
+            times = dict(zip(keys, bench_timing.time_rounds([sims[k] for k in keys], steps, rounds)))
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
                            capture_output=True)
     rows = []
-    print(f"{'dx':>8} {'N':>8} {rev[:10] + ' M/s':>16} {'this tree M/s':>14} {'ratio':>6}")
+    print(f"{label:>8} {'N':>8} {rev[:10] + ' M/s':>16} {'this tree M/s':>14} {'ratio':>6}  "
+          f"(best of {rounds} interleaved rounds of {steps} steps)")
     for dx in sizes:
-        old, new = best[(dx, "rev")], best[(dx, "now")]
-        rows.append({"dx": dx, "particles": count[dx], "rev_particle_steps_per_s": old,
-                     "particle_steps_per_s": new, "ratio": new / old})
-        print(f"{dx:8g} {count[dx]:8d} {old / 1e6:16.3f} {new / 1e6:14.3f} {new / old:6.3f}", flush=True)
+        n_old, n_new = sims[(dx, "rev")].x.size, sims[(dx, "now")].x.size
+        old, new = n_old / min(times[(dx, "rev")]), n_new / min(times[(dx, "now")])
+        rows.append({label: dx, "particles": n_new, "rev_particles": n_old, "rev_particle_steps_per_s": old,
+                     "particle_steps_per_s": new, "ratio": new / old, "rounds": rounds, "steps": steps})
+        print(f"{dx:8g} {n_new:8d} {old / 1e6:16.3f} {new / 1e6:14.3f} {new / old:6.3f}", flush=True)
     return rows
 
 
@@ -415,7 +433,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=None,
                     help="steps per timed round (default: bench_sph.toml's steps; with --weak, its weak.steps)")
     ap.add_argument("--rounds", type=int, default=None,
-                    help="timed rounds of every size, interleaved, the best counting (default: bench_sph.toml's)")
+                    help="timed rounds of every size (with --against, of both commits' runs), interleaved, the best "
+                         "counting (default: bench_sph.toml's)")
     ap.add_argument("--sizes", default=",".join(str(v) for v in DEFAULTS["sizes"]),
                     help="dx values [m] (default: bench_sph.toml)")
     ap.add_argument("--preset", default=DEFAULTS["preset"])
@@ -430,8 +449,7 @@ def main() -> None:
                     default=None, metavar="L1,L2,...",
                     help="weak scaling: the flume of bench_sph.toml at these lengths [m] (default: its lengths)")
     args = ap.parse_args()
-    # the weak rows' rounds are interleaved in one process; --against times whole processes
-    timing = DEFAULTS["weak"] if args.weak and not args.against else DEFAULTS
+    timing = DEFAULTS["weak"] if args.weak else DEFAULTS
     args.steps = timing["steps"] if args.steps is None else args.steps
     args.rounds = timing["rounds"] if args.rounds is None else args.rounds
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
@@ -440,12 +458,12 @@ def main() -> None:
     lengths = [float(v) for v in args.weak.split(",")] if args.weak else []
     if args.against and lengths:
         rows = against(args.against, str(ROOT / DEFAULTS["weak"]["scene"]), args.preset, lengths, args.steps,
-                       numba.get_num_threads(), overrides=flume_overrides)
+                       args.rounds, overrides=flume_overrides, label="length")
         if args.json:
             Path(args.json).write_text(json.dumps({"against": args.against, "weak": rows}, indent=2))
         return
     if args.against:
-        rows = against(args.against, args.scene, args.preset, sizes, args.steps, numba.get_num_threads())
+        rows = against(args.against, args.scene, args.preset, sizes, args.steps, args.rounds)
         if args.json:
             Path(args.json).write_text(json.dumps({"against": args.against, "rows": rows}, indent=2))
         return

@@ -1,6 +1,6 @@
-"""The benches' timing loop, apart from the solver it times: bench_sph.py imports it with this
-checkout's solver, and ``bench_sph.py --against REV`` runs it in a process that imports REV's
-solver (so this module imports nothing of the package)."""
+"""The benches' timing loop, apart from the solver it times: it imports nothing of the package, so
+``bench_sph.py --against REV`` times runs of REV's solver and of this checkout's with it, side
+by side in one process."""
 from __future__ import annotations
 
 import time

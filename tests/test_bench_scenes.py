@@ -72,3 +72,25 @@ def test_the_pair_layouts_bench_compares_one_computation():
     assert (scale > 0).all()
     for name, r in rates.items():
         assert np.abs((r - ref) / scale).max() < 1e-12, name
+
+
+def test_against_imports_the_other_tree_and_puts_this_one_back(tmp_path):
+    """``bench_sph.py --against`` builds the other commit's runs in this process: inside
+    ``packages_from(tree)`` the checkout's packages import from ``tree`` (here a stand-in ``sph``
+    package with one module), and afterwards this checkout's modules are the ones imported
+    before, the very objects, so the runs built from them are untouched."""
+    import importlib
+    import sys
+
+    import sph.solver
+    bench = _bench()
+    assert {"sph", "scenes", "compare", "foam_cases", "sphvof"} <= set(bench.TREE_PACKAGES)
+    (tmp_path / "sph").mkdir()
+    (tmp_path / "sph" / "solver.py").write_text("TREE = 'other'\n")
+    ours = sys.modules["sph.solver"]
+    with bench.packages_from(tmp_path):
+        other = importlib.import_module("sph.solver")
+        assert other is not ours and other.TREE == "other"
+        assert Path(other.__file__).parent == tmp_path / "sph"
+    assert sys.modules["sph.solver"] is ours is importlib.import_module("sph.solver")
+    assert str(tmp_path) not in sys.path

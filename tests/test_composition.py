@@ -244,6 +244,89 @@ def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
         assert np.abs(sim.ax).max() > 0 and np.abs(sim.drho).max() > 0
 
 
+def _guard_reference(sim):
+    """The guards written out in numpy on the state and rates the evaluation left: (max |v|^2,
+    max |a|^2, max density deviation) over the finite fluid particles, and the highest criterion
+    any fluid particle trips with the first slot that trips it."""
+    import numpy as np
+
+    from sph import guards as G
+    from sph.effects import base as P
+    fluid = sim.kind == P.FLUID
+    v2 = sim.vx ** 2 + sim.vy ** 2
+    a2 = sim.ax ** 2 + sim.ay ** 2
+    dev = sim.rho / sim.prm[P.RHO0] - 1.0
+    dev = np.where(dev < 0.0, -dev * sim.prm[P.EXPANSION_GUARD], dev)
+    finite = np.isfinite(v2) & np.isfinite(a2) & np.isfinite(dev) & np.isfinite(sim.x) & np.isfinite(sim.y)
+    solid, (ox, oy, inv_cell) = sim.bounds.solid, sim.bounds.solid_f
+    with np.errstate(invalid="ignore"):
+        ix = np.trunc(np.nan_to_num((sim.x - ox) * inv_cell, nan=-1.0)).astype(np.int64)
+        iy = np.trunc(np.nan_to_num((sim.y - oy) * inv_cell, nan=-1.0)).astype(np.int64)
+    inside = (ix >= 0) & (ix < solid.shape[0]) & (iy >= 0) & (iy < solid.shape[1])
+    in_wall = np.zeros_like(inside)
+    in_wall[inside] = solid[ix[inside], iy[inside]] != 0
+    x0, y0, x1, y1 = sim.bounds.box
+    outside = (sim.x < x0) | (sim.x > x1) | (sim.y < y0) | (sim.y > y1)
+    code = np.select([~finite, in_wall, outside, dev > sim.prm[P.MAX_DEV]],
+                     [G.NONFINITE, G.IN_WALL, G.LEFT_DOMAIN, G.DENSITY], G.OK)
+    code = np.where(fluid, code, G.OK)
+    ok = fluid & finite
+    worst = int(code.max())
+    who = int(np.argmax(code == worst)) if worst != G.OK else -1
+    return v2[ok].max(), a2[ok].max(), dev[ok].max(), worst, who
+
+
+def test_guards_in_the_force_loop_match_a_numpy_check_for_any_chunk_count():
+    """The force loop checks each fluid particle where its rates settle, the slots an earlier
+    chunk reaches after its main loop. Against the same criteria in numpy, on a dam break
+    mid-collapse with one chunk, two and seven: the same maxima (1e-12: the compiled code may fuse
+    a multiply-add), the same criterion and the same particle, the first slot that trips the
+    highest one; with particles put past each criterion in turn (density, outside the domain,
+    in a wall, NaN), each added criterion outranks the ones before it."""
+    import numpy as np
+
+    from scenes import load_scene
+    from sph import guards as G
+    from sph.effects.base import FLUID, MAX_DEV, RHO0
+    from sph.solver import Simulation
+    from sph.state import force_accumulators
+    sim = Simulation(load_scene("dam_break", overrides=["numerics.dx=0.008"]))
+    sim.warm_up()
+    sim._advance(1e9, max_steps=200)
+    rng = np.random.default_rng(3)
+    chosen = rng.choice(sim.pid[sim.kind == FLUID], size=8, replace=False)
+    x_wall = float(sim.bounds.box[0]) + 1e-3       # inside the left wall's solid, in the guard box
+    seen = []
+
+    def put(k, what):
+        slot = {int(q): i for i, q in enumerate(sim.pid)}
+        for q in chosen[2 * k:2 * k + 2]:
+            i = slot[int(q)]
+            if what == "density":
+                sim.rho[i] = sim.prm[RHO0] * (1.0 + 2.0 * sim.prm[MAX_DEV])
+            elif what == "outside":
+                sim.y[i] = sim.bounds.box[3] + 0.5
+            elif what == "wall":
+                sim.x[i] = x_wall
+            else:
+                sim.vx[i] = np.nan
+    for k, what in enumerate((None, "density", "outside", "wall", "nan")):
+        if what is not None:
+            put(k - 1, what)
+        for chunks in (1, 2, 7):
+            sim.work = sim.work._replace(acc=force_accumulators(sim.x.size, chunks))
+            sim.evaluate()
+            v2, a2, dev, code, who = _guard_reference(sim)
+            res = sim.res
+            assert res.shape[0] == chunks
+            got_code = int(res[:, 3].max())
+            got_who = int(res[np.argmax(res[:, 3] == got_code), 4])
+            assert (got_code, got_who) == (code, who), (what, chunks)
+            np.testing.assert_allclose(res[:, :3].max(axis=0), [v2, a2, dev], rtol=1e-12)
+        seen.append(code)
+    assert seen == [G.OK, G.DENSITY, G.LEFT_DOMAIN, G.IN_WALL, G.NONFINITE]
+
+
 def test_the_loop_cache_drops_modules_unused_for_two_weeks(tmp_path):
     """A module no process loaded for UNUSED_DAYS goes, with numba's files for it; a recent one
     and its files stay, and so does anything that is not a generated module."""
