@@ -276,20 +276,18 @@ def _guard_reference(sim):
     return v2[ok].max(), a2[ok].max(), dev[ok].max(), worst, who
 
 
-def test_guards_in_the_force_loop_match_a_numpy_check_for_any_chunk_count():
-    """The force loop checks each fluid particle where its rates settle, the slots an earlier
-    chunk reaches after its main loop. Against the same criteria in numpy, on a dam break
-    mid-collapse with one chunk, two and seven: the same maxima (1e-12: the compiled code may fuse
-    a multiply-add), the same criterion and the same particle, the first slot that trips the
-    highest one; with particles put past each criterion in turn (density, outside the domain,
-    in a wall, NaN), each added criterion outranks the ones before it."""
+def test_guards_match_a_numpy_check():
+    """The guard pass (sph.guards.guard, in chunks on every thread) against the same criteria in
+    numpy, on a dam break mid-collapse: the same maxima (1e-12), the same criterion and the same
+    particle, the first slot that trips the highest one; with particles put past each criterion
+    in turn (density, outside the domain, in a wall, NaN), each added criterion outranks the ones
+    before it."""
     import numpy as np
 
     from scenes import load_scene
     from sph import guards as G
     from sph.effects.base import FLUID, MAX_DEV, RHO0
     from sph.solver import Simulation
-    from sph.state import force_accumulators
     sim = Simulation(load_scene("dam_break", overrides=["numerics.dx=0.008"]))
     sim.warm_up()
     sim._advance(1e9, max_steps=200)
@@ -313,16 +311,14 @@ def test_guards_in_the_force_loop_match_a_numpy_check_for_any_chunk_count():
     for k, what in enumerate((None, "density", "outside", "wall", "nan")):
         if what is not None:
             put(k - 1, what)
-        for chunks in (1, 2, 7):
-            sim.work = sim.work._replace(acc=force_accumulators(sim.x.size, chunks))
-            sim.evaluate()
-            v2, a2, dev, code, who = _guard_reference(sim)
-            res = sim.res
-            assert res.shape[0] == chunks
-            got_code = int(res[:, 3].max())
-            got_who = int(res[np.argmax(res[:, 3] == got_code), 4])
-            assert (got_code, got_who) == (code, who), (what, chunks)
-            np.testing.assert_allclose(res[:, :3].max(axis=0), [v2, a2, dev], rtol=1e-12)
+        sim.evaluate()
+        G.guard(sim.state, sim.work, sim.prm, sim.bounds, sim.res)
+        v2, a2, dev, code, who = _guard_reference(sim)
+        res = sim.res
+        got_code = int(res[:, 3].max())
+        got_who = int(res[np.argmax(res[:, 3] == got_code), 4])
+        assert (got_code, got_who) == (code, who), what
+        np.testing.assert_allclose(res[:, :3].max(axis=0), [v2, a2, dev], rtol=1e-12)
         seen.append(code)
     assert seen == [G.OK, G.DENSITY, G.LEFT_DOMAIN, G.IN_WALL, G.NONFINITE]
 
