@@ -78,6 +78,95 @@ def verlet_update(dt, euler, s, w, prm):
 
 
 @njit(cache=True, parallel=True)
+def verlet_positions(dt, s, w):
+    """Verlet's positions (:func:`verlet_update`): x^{n+1} = x^n + dt v^n + dt^2/2 a^n for a
+    fluid particle, x^{n+1} = x^n + dt v^n for an inflow's buffer particle. The velocities and
+    densities follow in :func:`verlet_gather`, once the new positions have sorted the particles
+    by cell."""
+    half_dt2 = 0.5 * dt * dt
+    x = s.x
+    y = s.y
+    vx = s.vx
+    vy = s.vy
+    kind = s.kind
+    ax = w.ax
+    ay = w.ay
+    for i in prange(x.size):
+        if kind[i] == FLUID:
+            x[i] += dt * vx[i] + half_dt2 * ax[i]
+            y[i] += dt * vy[i] + half_dt2 * ay[i]
+        elif kind[i] == BUFFER:
+            x[i] += dt * vx[i]
+
+
+@njit(cache=True, parallel=True)
+def verlet_gather(dt, euler, order, s, back, w, prm):
+    """The rest of the Verlet step (:func:`verlet_update`), written into the spare state ``back``
+    in cell order as the state is gathered: back[k] holds particle order[k] with its velocity
+    and density at n+1 (and those of step n in vx0, vy0, rho0); positions, masses, kinds and
+    ids are copied (the cell ids are the counting sort's). One pass over the state where the
+    update and the gather each took one: past the L3 a step streams its arrays from main memory,
+    and this pass's reads and writes are the gather's plus the rates. A particle that a sink
+    removed since the positions (kind GONE, at rest) keeps its velocity."""
+    two = 2.0 * dt
+    wall_floor = prm[WALL_RHO_MIN]
+    a_x = s.x
+    a_y = s.y
+    a_vx = s.vx
+    a_vy = s.vy
+    a_rho = s.rho
+    a_m = s.m
+    a_kind = s.kind
+    a_pid = s.pid
+    a_vx0 = s.vx0
+    a_vy0 = s.vy0
+    a_rho0 = s.rho0
+    b_x = back.x
+    b_y = back.y
+    b_vx = back.vx
+    b_vy = back.vy
+    b_rho = back.rho
+    b_m = back.m
+    b_kind = back.kind
+    b_pid = back.pid
+    b_vx0 = back.vx0
+    b_vy0 = back.vy0
+    b_rho0 = back.rho0
+    ax = w.ax
+    ay = w.ay
+    drho = w.drho
+    for k in prange(order.size):
+        i = order[k]
+        kind_i = a_kind[i]
+        b_x[k] = a_x[i]
+        b_y[k] = a_y[i]
+        b_m[k] = a_m[i]
+        b_kind[k] = kind_i
+        b_pid[k] = a_pid[i]
+        rho_i = a_rho[i]
+        r_new = rho_i + dt * drho[i] if euler else a_rho0[i] + two * drho[i]
+        b_rho0[k] = rho_i
+        vx_i = a_vx[i]
+        vy_i = a_vy[i]
+        if kind_i == FLUID:
+            b_rho[k] = r_new
+            if euler:
+                b_vx[k] = vx_i + dt * ax[i]
+                b_vy[k] = vy_i + dt * ay[i]
+            else:
+                b_vx[k] = a_vx0[i] + two * ax[i]
+                b_vy[k] = a_vy0[i] + two * ay[i]
+            b_vx0[k] = vx_i
+            b_vy0[k] = vy_i
+        else:
+            b_rho[k] = max(r_new, wall_floor)
+            b_vx[k] = vx_i
+            b_vy[k] = vy_i
+            b_vx0[k] = a_vx0[i]
+            b_vy0[k] = a_vy0[i]
+
+
+@njit(cache=True, parallel=True)
 def symplectic_predict(dt, s, w):
     """Predictor of the symplectic position-Verlet scheme (Leimkuhler & Reich 2004; as
     DualSPHysics, Dominguez et al. 2022): x^{n+1/2} = x^n + dt/2 v^n, v^{n+1/2} = v^n + dt/2 a^n,
