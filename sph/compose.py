@@ -214,8 +214,8 @@ from numba import njit, prange
 
 from sph.effects.base import BUFFER, F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
-from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_gather, verlet_positions
-from sph.neighbours import cell_of, chunk_spans, compute_cells, counting_sort, sort_by_cell, stencil
+from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
+from sph.neighbours import cell_of, chunk_spans, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -627,48 +627,31 @@ def sink_loop(s, prm):
             kind[i] = GONE
             vx[i] = 0.0
             vy[i] = 0.0''')
-    summation = ("    summation_loop(Fields(s.x, s.y, s.vx, s.vy, s.rho, w.p, s.m, s.kind, w.p_rho2, w.vol),\n"
-                 "                   s.cell, w.cell_start, grid, prm)\n") if with_summation else ""
-    ghosts = "    ghost_loop(s, w.ghost, w.cell_start, grid, prm)\n" if with_ghosts else ""
+    summation = ("    summation_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind, w.p_rho2, w.vol),\n"
+                 "                   back.cell, w.cell_start, grid, prm)\n") if with_summation else ""
+    ghosts = "    ghost_loop(back, w.ghost, w.cell_start, grid, prm)\n" if with_ghosts else ""
     if with_ghosts:
         out.append(_GHOST)
     out.append(f'''@njit(cache=True)
-def evaluate_sorted(s, spare, w, grid, prm):
-    """On the state ``s`` in cell order (``w.cell_start`` its cell list): [summation density],
-    [the wall particles' state from their ghost nodes], equation of state, forces and density
-    rates. Returns (s, spare)."""
-{summation}{ghosts}    eos_loop(s.rho, s.m, w.p, w.p_rho2, w.vol, prm)
-    force_loop(Fields(s.x, s.y, s.vx, s.vy, s.rho, w.p, s.m, s.kind, w.p_rho2, w.vol),
-               s.cell, w.cell_start, grid, w, prm)
-    return s, spare
-
-
-@njit(cache=True)
 def evaluate(s, back, w, grid, prm):
-    """Neighbours (cell ids, counting sort, the state gathered into ``back`` in cell order), then
-    :func:`evaluate_sorted`. Returns (sorted, spare)."""
+    """Neighbours (cell ids, counting sort, the state gathered into ``back`` in cell order),
+    [summation density], [the wall particles' state from their ghost nodes], equation of state,
+    forces and density rates. Returns (sorted, spare)."""
     sort_by_cell(s, back, w.cell_start, w.order, grid)
-    return evaluate_sorted(back, s, w, grid, prm)''')
+{summation}{ghosts}    eos_loop(back.rho, back.m, w.p, w.p_rho2, w.vol, prm)
+    force_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind, w.p_rho2, w.vol),
+               back.cell, w.cell_start, grid, w, prm)
+    return back, s''')
     if symplectic:
         update = ("        # 2. predictor, forces at the half step, corrector\n"
                   "        symplectic_predict(dt, s, w)\n"
                   "        s, back = evaluate(s, back, w, grid, prm)\n"
                   "        symplectic_correct(dt, s, w, prm)")
     else:
-        update = ("        # 2. positions to the next step (Verlet)\n"
-                  "        verlet_positions(dt, s, w)")
+        update = ("        # 2. positions, velocities, densities to the next step (Verlet)\n"
+                  "        verlet_update(dt, total % verlet_steps == 0, s, w, prm)")
     sink = ("        # 2b. fluid that crossed a sink leaves every loop from here on\n"
             "        sink_loop(s, prm)\n") if with_sink else ""
-    if symplectic:
-        evaluation = "        s, back = evaluate(s, back, w, grid, prm)\n"
-    else:
-        # the gather that sorts the state by cell writes the Verlet step's velocities and
-        # densities as it goes: one pass over the state where an update and a gather took two
-        evaluation = ("        # (Verlet: the gather writes the next step's velocities and densities)\n"
-                      "        compute_cells(s, grid)\n"
-                      "        counting_sort(s.cell, w.cell_start, w.order, back.cell)\n"
-                      "        verlet_gather(dt, total % verlet_steps == 0, w.order, s, back, w, prm)\n"
-                      "        s, back = evaluate_sorted(back, s, w, grid, prm)\n")
     sensor_doc = ", or the sensors' rows are full" if with_sensors else ""
     sensor_room = " and sensors.count[0] < sensors.rows.shape[0]" if with_sensors else ""
     sensor_stage = ("        # 5. the sensors due at the new time: a row of their buffer, which Python drains\n"
@@ -715,7 +698,8 @@ def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, r
             dt = t_stop - t
 {update}
 {sink}        # 3. neighbours, [summation density], equation of state, forces at the new state
-{evaluation}        # 4. guards
+        s, back = evaluate(s, back, w, grid, prm)
+        # 4. guards
         guard(s, w, prm, bounds, res)
         t = t_stop if last else t + dt
         steps += 1
