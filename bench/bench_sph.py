@@ -290,6 +290,7 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
     :func:`measure_many`, so a drift of the machine reaches every size alike). Printed as ms
     per call and ns per particle; with several sizes, the last size's ns per particle over the
     first's: a stage whose cost per particle grows with N shows there."""
+    from sph.guards import guard
     from sph.integrators import verlet_update
     from sph.neighbours import compute_cells, counting_sort, gather
     from sph.state import fields
@@ -302,11 +303,12 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
             "counting sort (one thread)": lambda: counting_sort(sim.state.cell, w.cell_start, w.order, sim.back.cell),
             "gather (the state in cell order)": lambda: gather(w.order, sim.state, sim.back),
             "equation of state": lambda: mod.eos_loop(sim.state.rho, sim.state.m, w.p, w.p_rho2, w.vol, prm),
-            "forces and guards (pair and particle terms)": lambda: mod.force_loop(
-                fields(sim.state, w), sim.state.cell, w.cell_start, sim.grid, w, prm, sim.bounds, sim.res),
+            "forces (pair and particle terms)": lambda: mod.force_loop(fields(sim.state, w), sim.state.cell,
+                                                                       w.cell_start, sim.grid, w, prm),
             "  of which the traversal floor (no pair physics)": lambda: traversal_floor()(
                 fields(sim.state, w), sim.state.cell, w.cell_start, sim.grid, w, prm),
             "update (Verlet, dt = 0)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
+            "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
         }
     sims = [warmed(scene) for scene in scenes]
     # the gather writes the spare state from the sorted one; the state is already in cell order,

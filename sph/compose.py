@@ -20,16 +20,14 @@ The module holds, for that structure only:
 - ``force_loop``: each pair within the support once (the half of :mod:`sph.neighbours`'s
   stencil after the particle), both particles' terms from the one kernel evaluation, the
   particles split into one chunk per thread that writes the rates of its own slots and keeps
-  overflow rows for those past its end (``Work.acc``), each fluid particle's guards checked
-  where its rates settle (:mod:`sph.guards`);
+  overflow rows for those past its end (``Work.acc``);
   ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
   ``eos_loop`` (p, and p / rho^2 and m / rho for the pair terms), ``sink_loop`` (only with a
   sink), ``ghost_loop`` (only with a wall model with ghost nodes: mDBC);
-- ``evaluate`` (neighbour sort, [summation density], [ghost nodes], equation of state, forces
-  and guards) and ``advance``
+- ``evaluate`` (neighbour sort, [summation density], [ghost nodes], equation of state, forces) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
-  [sinks]; evaluation with the guards; [the wall sensors due: ``sensor_sample``, only in a scene with
+  [sinks]; evaluation; guards; [the wall sensors due: ``sensor_sample``, only in a scene with
   ``[[outputs.sensors]]``]; [particle shifting: ``shift_loop``, only with a shifting effect].
 
 Parameter values live in the float64 vector ``prm`` (common slots in :mod:`sph.effects.base`,
@@ -215,7 +213,7 @@ _PRELUDE = """import numpy as np
 from numba import njit, prange
 
 from sph.effects.base import BUFFER, F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
-from sph.guards import DT_COLLAPSE, check_fluid, merge_check
+from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
 from sph.neighbours import cell_of, chunk_spans, sort_by_cell, stencil
 from sph.state import Fields
@@ -444,21 +442,16 @@ def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: 
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
     out = [f'''@njit(inline="always")
-def settle(i, sx, sy, sd, s, prm, ax, ay, drho, bounds, found):
+def settle(i, sx, sy, sd, s, prm, ax, ay, drho):
     """Particle i's rates from its pair sums: a fluid particle's plus its particle terms, a wall
-    particle's density rate only, nothing for the rest; a fluid particle's guards into its
-    chunk's row ``found`` (sph.guards). The rate arrays come as arguments: numba's parfors do not
-    store reliably into arrays reached through a tuple inside ``prange``."""
+    particle's density rate only, nothing for the rest. The rate arrays come as arguments: numba's
+    parfors do not store reliably into arrays reached through a tuple inside ``prange``."""
     kind = s.kind
     if kind[i] == FLUID:
         a, b, d = fluid_particle(i, s, prm)
-        a += sx
-        b += sy
-        ax[i] = a
-        ay[i] = b
+        ax[i] = sx + a
+        ay[i] = sy + b
         drho[i] = sd + d
-        v2, a2, dev, code, value = check_fluid(i, s, a, b, prm, bounds)
-        merge_check(found, i, v2, a2, dev, code, value)
     else:
         ax[i] = 0.0
         ay[i] = 0.0
@@ -480,7 +473,7 @@ def deposit(j, hi, a, b, d, ax, ay, drho, over):
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def force_loop(s, cell, cell_start, grid, w, prm, bounds, res):
+def force_loop(s, cell, cell_start, grid, w, prm):
     """Every pair within the kernel support once: j in the half stencil of i (after i in i's
     own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
     gives both particles' terms: for two fluid particles the effects' shared forms
@@ -497,9 +490,7 @@ def force_loop(s, cell, cell_start, grid, w, prm, bounds, res):
     the chunk reaches i, unless an earlier chunk's overflow rows cover i: those slots are
     settled after the loop. The rates are written once per particle, with no pass over
     per-chunk copies of them. Half the candidates and kernel evaluations of summing each
-    particle's full stencil; the pair terms are the same functions. Each fluid particle's guards
-    are checked where its rates settle; ``res[c]`` holds chunk c's (max |v|^2, max |a|^2, max
-    density deviation, code, particle, value), one row per chunk."""
+    particle's full stencil; the pair terms are the same functions."""
     ax = w.ax
     ay = w.ay
     drho = w.drho
@@ -521,9 +512,6 @@ def force_loop(s, cell, cell_start, grid, w, prm, bounds, res):
         settled_from = spans[c - 1, 2] if c > 0 else lo
         over = acc[c]
         over[hi:spans[c, 2]] = 0.0
-        found = res[c]
-        found[:] = 0.0
-        found[4] = -1.0
         ax[lo:hi] = 0.0
         ay[lo:hi] = 0.0
         drho[lo:hi] = 0.0
@@ -588,14 +576,13 @@ def force_loop(s, cell, cell_start, grid, w, prm, bounds, res):
                         else:
                             deposit(j, hi, a, b, d, ax, ay, drho, over)
             if i >= settled_from:
-                settle(i, ax[i] + sax, ay[i] + say, drho[i] + sdr, s, prm, ax, ay, drho, bounds, found)
+                settle(i, ax[i] + sax, ay[i] + say, drho[i] + sdr, s, prm, ax, ay, drho)
             else:
                 ax[i] += sax
                 ay[i] += say
                 drho[i] += sdr
     # the slots that earlier chunks' overflow rows reach: those rows' sums, then settle
     for c in prange(1, n_chunks):
-        found = res[c]
         for i in range(spans[c, 0], min(spans[c - 1, 2], spans[c, 1])):
             if kind[i] == GONE:
                 continue
@@ -607,7 +594,7 @@ def force_loop(s, cell, cell_start, grid, w, prm, bounds, res):
                     sx += acc[e, i, 0]
                     sy += acc[e, i, 1]
                     sd += acc[e, i, 2]
-            settle(i, sx, sy, sd, s, prm, ax, ay, drho, bounds, found)''', '''@njit(parallel=True, cache=True)
+            settle(i, sx, sy, sd, s, prm, ax, ay, drho)''', '''@njit(parallel=True, cache=True)
 def eos_loop(rho, m, p, p_rho2, vol, prm):
     """p_i from the equation of state, and the per-particle values of the pair terms."""
     for i in prange(rho.size):
@@ -646,19 +633,19 @@ def sink_loop(s, prm):
     if with_ghosts:
         out.append(_GHOST)
     out.append(f'''@njit(cache=True)
-def evaluate(s, back, w, grid, prm, bounds, res):
+def evaluate(s, back, w, grid, prm):
     """Neighbours (cell ids, counting sort, the state gathered into ``back`` in cell order),
     [summation density], [the wall particles' state from their ghost nodes], equation of state,
-    forces and density rates, and the guards (into ``res``). Returns (sorted, spare)."""
+    forces and density rates. Returns (sorted, spare)."""
     sort_by_cell(s, back, w.cell_start, w.order, grid)
 {summation}{ghosts}    eos_loop(back.rho, back.m, w.p, w.p_rho2, w.vol, prm)
     force_loop(Fields(back.x, back.y, back.vx, back.vy, back.rho, w.p, back.m, back.kind, w.p_rho2, w.vol),
-               back.cell, w.cell_start, grid, w, prm, bounds, res)
+               back.cell, w.cell_start, grid, w, prm)
     return back, s''')
     if symplectic:
         update = ("        # 2. predictor, forces at the half step, corrector\n"
                   "        symplectic_predict(dt, s, w)\n"
-                  "        s, back = evaluate(s, back, w, grid, prm, bounds, res)\n"
+                  "        s, back = evaluate(s, back, w, grid, prm)\n"
                   "        symplectic_correct(dt, s, w, prm)")
     else:
         update = ("        # 2. positions, velocities, densities to the next step (Verlet)\n"
@@ -710,9 +697,10 @@ def advance(s, back, w, grid, prm, bounds, t, t_stop, dt_min, max_steps, info, r
         else:
             dt = t_stop - t
 {update}
-{sink}        # 3. neighbours, [summation density], equation of state, forces and 4. guards at
-        # the new state
-        s, back = evaluate(s, back, w, grid, prm, bounds, res)
+{sink}        # 3. neighbours, [summation density], equation of state, forces at the new state
+        s, back = evaluate(s, back, w, grid, prm)
+        # 4. guards
+        guard(s, w, prm, bounds, res)
         t = t_stop if last else t + dt
         steps += 1
         total += 1

@@ -3,23 +3,23 @@
 Criteria, in increasing priority: the density deviation |rho/rho0 - 1| above
 ``numerics.max_density_deviation``, a fluid particle outside the guard box (:func:`guard_box`), a
 fluid particle inside a wall's solid (:func:`solid_raster`), a NaN or Inf, and a time step
-collapsed below 1e-4 of its initial estimate. The force loop checks each fluid particle where it
-settles the particle's rates (:func:`check_fluid`, :func:`merge_check`), and reduces per chunk the
-largest speed, acceleration and density deviation, which set the next time step.
+collapsed below 1e-4 of its initial estimate. The guard pass also reduces the largest speed,
+acceleration and density deviation, which set the next time step.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from scenes import geometry as geo
 
 from .effects import wall_layout
-from .effects.base import EXPANSION_GUARD, MAX_DEV, RHO0
+from .effects.base import EXPANSION_GUARD, FLUID, MAX_DEV, RHO0
 from .state import Bounds
 
+NCHUNK = 64
 # guard codes, in increasing priority
 OK, DENSITY, LEFT_DOMAIN, IN_WALL, NONFINITE, DT_COLLAPSE = 0, 1, 2, 3, 4, 5
 GUARD_NAMES = {DENSITY: "density deviation", LEFT_DOMAIN: "particle left the domain",
@@ -27,64 +27,69 @@ GUARD_NAMES = {DENSITY: "density deviation", LEFT_DOMAIN: "particle left the dom
                DT_COLLAPSE: "time step collapsed"}
 
 
-FLOAT_MAX = float(np.finfo(np.float64).max)
-
-
-@njit(inline="always")
-def finite(v):
-    """v is neither NaN nor infinite. Written as comparisons, which are false for a NaN under
-    every fast-math flag but 'nnan': inlined into the force loop's fast-math body,
-    ``np.isfinite`` of a computed value (|v|^2 of a NaN velocity) read True."""
-    return -FLOAT_MAX <= v <= FLOAT_MAX
-
-
-@njit(inline="always")
-def check_fluid(i, s, ax_i, ay_i, prm, bounds):
-    """Fluid particle i against the guards, its rates ``ax_i, ay_i`` just settled:
-    (|v|^2, |a|^2, density deviation, code, value), ``code`` the highest-priority criterion it
-    trips (OK for none). A NaN or Inf gives zero maxima, so it cannot set the next time step.
-    The force loop calls it where it settles each particle's rates (sph.compose), while the
-    particle's state is still in cache: a pass of its own streamed the state and the rates once
-    more, 3-6 % of a step (more past the L3, ``bench/bench_sph.py --stages --weak``)."""
-    x_i = s.x[i]
-    y_i = s.y[i]
-    vx_i = s.vx[i]
-    vy_i = s.vy[i]
-    v2 = vx_i * vx_i + vy_i * vy_i
-    a2 = ax_i * ax_i + ay_i * ay_i
-    # summation density is deficient at free surfaces and massless walls by construction:
-    # there only compression is a guard criterion (expansion_guard = 0)
-    dev = s.rho[i] / prm[RHO0] - 1.0
-    if dev < 0.0:
-        dev = -dev * prm[EXPANSION_GUARD]
-    if not (finite(v2) and finite(a2) and finite(dev) and finite(x_i) and finite(y_i)):
-        return 0.0, 0.0, 0.0, NONFINITE, 0.0
+@njit(cache=True, parallel=True)
+def guard(s, w, prm, bounds, res):
+    """The guards, and the reductions the next time step needs:
+    res[c] = (max |v|^2, max |a|^2, max |rho/rho0-1|, code, particle, value) per chunk c."""
+    x = s.x
+    y = s.y
+    vx = s.vx
+    vy = s.vy
+    rho = s.rho
+    kind = s.kind
+    ax = w.ax
+    ay = w.ay
+    dom = bounds.box
     solid = bounds.solid
     solid_f = bounds.solid_f
-    ix = int((x_i - solid_f[0]) * solid_f[2])
-    iy = int((y_i - solid_f[1]) * solid_f[2])
-    if 0 <= ix < solid.shape[0] and 0 <= iy < solid.shape[1] and solid[ix, iy]:
-        return v2, a2, dev, IN_WALL, 0.0
-    box = bounds.box
-    if x_i < box[0] or x_i > box[2] or y_i < box[1] or y_i > box[3]:
-        return v2, a2, dev, LEFT_DOMAIN, 0.0
-    if dev > prm[MAX_DEV]:
-        return v2, a2, dev, DENSITY, dev
-    return v2, a2, dev, OK, 0.0
-
-
-@njit(inline="always")
-def merge_check(found, i, v2, a2, dev, code, value):
-    """One particle's check into a chunk's row ``found`` = (max |v|^2, max |a|^2, max density
-    deviation, code, particle, value): the highest code, and of the particles that trip it the
-    first slot, so the diagnosis names the same particle however the slots are split in chunks."""
-    found[0] = max(found[0], v2)
-    found[1] = max(found[1], a2)
-    found[2] = max(found[2], dev)
-    if code > found[3] or (code == found[3] and code != OK and i < found[4]):
-        found[3] = code
-        found[4] = i
-        found[5] = value
+    n = x.size
+    rho0 = prm[RHO0]
+    max_dev = prm[MAX_DEV]
+    expansion = prm[EXPANSION_GUARD]
+    nsx, nsy = solid.shape
+    chunk = (n + NCHUNK - 1) // NCHUNK
+    for c in prange(NCHUNK):
+        v2max = 0.0
+        a2max = 0.0
+        devmax = 0.0
+        code = 0
+        who = -1
+        val = 0.0
+        for i in range(c * chunk, min(n, (c + 1) * chunk)):
+            if kind[i] != FLUID:
+                continue
+            v2 = vx[i] * vx[i] + vy[i] * vy[i]
+            a2 = ax[i] * ax[i] + ay[i] * ay[i]
+            # summation density is deficient at free surfaces and massless walls by construction:
+            # there only compression is a guard criterion (expansion_guard = 0)
+            dev = rho[i] / rho0 - 1.0
+            if dev < 0.0:
+                dev = -dev * expansion
+            xi = x[i]
+            yi = y[i]
+            if not (np.isfinite(v2) and np.isfinite(a2) and np.isfinite(dev)
+                    and np.isfinite(xi) and np.isfinite(yi)):
+                if code < NONFINITE:
+                    code, who, val = NONFINITE, i, 0.0
+                continue
+            v2max = max(v2max, v2)
+            a2max = max(a2max, a2)
+            devmax = max(devmax, dev)
+            if code < IN_WALL:
+                ix = int((xi - solid_f[0]) * solid_f[2])
+                iy = int((yi - solid_f[1]) * solid_f[2])
+                if 0 <= ix < nsx and 0 <= iy < nsy and solid[ix, iy]:
+                    code, who, val = IN_WALL, i, 0.0
+            if code < LEFT_DOMAIN and (xi < dom[0] or xi > dom[2] or yi < dom[1] or yi > dom[3]):
+                code, who, val = LEFT_DOMAIN, i, 0.0
+            if code < DENSITY and dev > max_dev:
+                code, who, val = DENSITY, i, dev
+        res[c, 0] = v2max
+        res[c, 1] = a2max
+        res[c, 2] = devmax
+        res[c, 3] = code
+        res[c, 4] = who
+        res[c, 5] = val
 
 
 def solid_raster(scene, support: float) -> tuple[np.ndarray, np.ndarray]:

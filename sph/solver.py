@@ -131,6 +131,7 @@ class Simulation:
         self.t = 0.0
         self.stats = RunStats()
         self.info = np.zeros(10)
+        self.res = np.zeros((G.NCHUNK, 6))
         self.dt_floor = 1e-4 * self.num.dt
         self._warm = False
         self.outflow_volume = 0.0   # m^2 (per unit width): fluid removed by outlets, m / rho0
@@ -184,14 +185,6 @@ class Simulation:
         self.work = work_arrays(n, self.grid.row_len * self.grid.n_rows, shifting=self.shifting,
                                 ghost=self._ghost_table())
         self.bounds = G.bounds_for(self.scene, self.num.support)
-        self.res = self._guard_rows()
-
-    def _guard_rows(self) -> np.ndarray:
-        """The guards' findings, one row per force-loop chunk (``sph.guards.merge_check``; the
-        chunks are ``Work.acc``'s): ``res`` if its rows match them, else a new array."""
-        chunks = self.work.acc.shape[0]
-        res = getattr(self, "res", None)
-        return res if res is not None and res.shape[0] == chunks else np.zeros((chunks, 6))
 
     def _ghost_table(self) -> np.ndarray | None:
         """The wall model's ghost-node vectors by particle id (wall particles keep their ids and
@@ -226,19 +219,16 @@ class Simulation:
     # ------------------------------------------------------------------------------------------
     def evaluate(self):
         """The compiled evaluation stage of a step at the current state (no time advance):
-        neighbour sort, [summation density], EOS, forces, guards; the largest speed and
-        acceleration, which set the next time step, into ``info``."""
-        self.res = self._guard_rows()
-        self.state, self.back = self.compiled.evaluate(self.state, self.back, self.work, self.grid, self.prm,
-                                                       self.bounds, self.res)
-        self.info[6] = float(self.res[:, 0].max())
-        self.info[7] = float(self.res[:, 1].max())
+        neighbour sort, [summation density], EOS, forces."""
+        self.state, self.back = self.compiled.evaluate(self.state, self.back, self.work, self.grid, self.prm)
+        fl = self.kind == P.FLUID
+        self.info[6] = float(np.max(self.vx[fl] ** 2 + self.vy[fl] ** 2, initial=0.0))
+        self.info[7] = float(np.max(self.ax[fl] ** 2 + self.ay[fl] ** 2, initial=0.0))
 
     def _advance(self, t_stop: float, max_steps: int = 2**62):
         """One call of the compiled ``advance``: at most ``max_steps`` steps towards ``t_stop``.
         Returns (steps taken, guard code); the step count, Verlet phase and the speeds that set
         the next dt are carried in ``info``, so successive calls take the same steps as one."""
-        self.res = self._guard_rows()
         self.state, self.back = self.compiled.advance(
             self.state, self.back, self.work, self.grid, self.prm, self.bounds,
             self.t, t_stop, self.dt_floor, max_steps, self.info, self.res, self.sensors)

@@ -312,6 +312,7 @@ def test_guards_match_a_numpy_check():
         if what is not None:
             put(k - 1, what)
         sim.evaluate()
+        G.guard(sim.state, sim.work, sim.prm, sim.bounds, sim.res)
         v2, a2, dev, code, who = _guard_reference(sim)
         res = sim.res
         got_code = int(res[:, 3].max())
