@@ -94,3 +94,32 @@ def test_against_imports_the_other_tree_and_puts_this_one_back(tmp_path):
         assert Path(other.__file__).parent == tmp_path / "sph"
     assert sys.modules["sph.solver"] is ours is importlib.import_module("sph.solver")
     assert str(tmp_path) not in sys.path
+
+
+def test_huge_pages_bench_runs_the_same_steps():
+    """``bench/huge_pages.py`` times a run whose arrays it has copied into huge pages: that run
+    takes the same steps as the run it was copied from, to the last bit (only where the arrays
+    live differs)."""
+    import sys
+
+    from scenes import load_scene
+    from sph.solver import Simulation
+    sys.path.insert(0, str(ROOT / "bench"))
+    spec = importlib.util.spec_from_file_location("huge_pages", ROOT / "bench" / "huge_pages.py")
+    huge = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(huge)
+    scene = load_scene("dam_break", overrides=["numerics.dx=0.01"])
+    plain, moved = Simulation(scene), huge.rehome(Simulation(scene))
+
+    def owner(a):
+        while isinstance(a, np.ndarray) and a.base is not None:
+            a = a.base
+        return a.obj if isinstance(a, memoryview) else a
+    assert all(isinstance(owner(a), huge.mmap.mmap) for a in (*moved.state, *moved.back))
+    assert not isinstance(owner(plain.state.x), huge.mmap.mmap)
+    for sim in (plain, moved):
+        sim.warm_up()
+        sim._advance(1e9, max_steps=50)
+    for name in ("x", "y", "vx", "vy", "rho", "pid"):
+        assert np.array_equal(getattr(plain, name), getattr(moved, name)), name
+    assert np.abs(plain.vy).max() > 0
