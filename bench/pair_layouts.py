@@ -8,7 +8,7 @@ its particles in cell order, with the particle fields
   sort's index (slot k holds particle order[k]), which is what reordering the state by cell only
   every few steps would ask of every step in between.
 
-    .venv/bin/python bench/pair_layouts.py [--lengths 0.71,12] [--threads 2] [--rounds 15]
+    .venv/bin/python bench/pair_layouts.py [--lengths 0.71,12] [--threads 2] [--rounds 15] [--solver-state]
 
 It prints the ns per particle of one force pass in each layout at each length (17 700 and
 300 000 particles by default), the growth per particle from the shortest to the longest, and what
@@ -18,6 +18,11 @@ sorting only an index pays. The loops share one pair function (continuity with a
 diffusion term, pressure with Monaghan's viscosity, Wendland C2); the three give the same rates
 to round-off (checked before timing). Two threads, each chunk of the particles writing its own
 copy of the rates, summed outside the timing.
+
+``--solver-state`` runs the separate and packed loops on the solver's own state of the weak flume
+instead (``bench_sph.py --weak``'s runs, warmed: walls, the cell list and grid of
+``sph.neighbours``, the water at rest after 20 steps). There the pair loop's work is the
+solver's, not the column's (random velocities, which make the viscosity's branch unpredictable).
 """
 from __future__ import annotations
 
@@ -246,16 +251,44 @@ def passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
     return n, calls, rates
 
 
+def solver_passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
+    """As :func:`passes`, the separate and packed layouts only, on the solver's state of the weak
+    flume at ``length`` (every particle treated as water)."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import bench_timing
+    from bench_sph import DEFAULTS, ROOT, flume_overrides
+    from scenes import load_scene
+    from sph.solver import Simulation
+    sim = bench_timing.warmed(Simulation(load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=DEFAULTS["preset"],
+                                                    overrides=flume_overrides(length))))
+    s, w, g = sim.state, sim.work, sim.grid
+    fields = [np.ascontiguousarray(a, dtype=np.float64) for a in (s.x, s.y, s.vx, s.vy, s.rho, s.m, w.p_rho2, w.vol)]
+    n = s.x.size
+    grid = (s.cell.copy(), w.cell_start.copy(), g.row_len, g.n_rows)
+    rec = np.ascontiguousarray(np.stack(fields, axis=1))
+    out_s = np.zeros((n_chunks, 3, n))
+    out_p = np.zeros((n_chunks, n, 4))
+    calls = {"separate": lambda: separate(*fields, *grid, out_s),
+             "packed": lambda: packed(rec, *grid, out_p)}
+    for call in calls.values():
+        call()
+    return n, calls, {"separate": out_s.sum(0), "packed": out_p.sum(0)[:, :3].T}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--lengths", default="0.71,12", help="flume lengths [m] (the column is half)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=15, help="interleaved rounds; the best counts")
+    ap.add_argument("--solver-state", action="store_true",
+                    help="the separate and packed loops on the solver's state of the weak flume")
     args = ap.parse_args()
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     cases = []
     for length in (float(v) for v in args.lengths.split(",")):
-        n, calls, rates = passes(length, numba.get_num_threads())
+        n, calls, rates = (solver_passes if args.solver_state else passes)(length, numba.get_num_threads())
         scale = np.abs(rates["separate"]).max(axis=1, keepdims=True)
         worst = max(float(np.abs((r - rates["separate"]) / scale).max()) for r in rates.values())
         if worst > 1e-12:
@@ -269,13 +302,17 @@ def main() -> None:
                 call()
                 best[(length, name)] = min(best[(length, name)], (time.perf_counter() - t0) / n * 1e9)
     print(f"threads: {numba.get_num_threads()}; one force pass, ns per particle (best of {args.rounds} rounds)")
-    print(f"{'length [m]':>10} {'particles':>9} {'separate':>9} {'packed':>9} {'indexed':>9} {'indexed - separate':>19}")
+    layouts = list(cases[0][2])
+    print(f"{'length [m]':>10} {'particles':>9} " + " ".join(f"{k:>9}" for k in layouts)
+          + (f" {'indexed - separate':>19}" if "indexed" in layouts else f" {'packed / separate':>18}"))
     for length, n, calls in cases:
-        s, p, i = (best[(length, k)] for k in ("separate", "packed", "indexed"))
-        print(f"{length:10g} {n:9d} {s:9.1f} {p:9.1f} {i:9.1f} {i - s:+19.1f}")
+        t = {k: best[(length, k)] for k in layouts}
+        extra = (f" {t['indexed'] - t['separate']:+19.1f}" if "indexed" in t
+                 else f" {t['packed'] / t['separate']:18.3f}")
+        print(f"{length:10g} {n:9d} " + " ".join(f"{t[k]:9.1f}" for k in layouts) + extra)
     (l0, n0, _), (l1, n1, _) = cases[0], cases[-1]
     if n1 > n0:
-        growth = "  ".join(f"{k} x{best[(l1, k)] / best[(l0, k)]:.3f}" for k in ("separate", "packed", "indexed"))
+        growth = "  ".join(f"{k} x{best[(l1, k)] / best[(l0, k)]:.3f}" for k in layouts)
         print(f"per particle, {n1} over {n0}: {growth}")
 
 

@@ -72,6 +72,13 @@ def test_the_pair_layouts_bench_compares_one_computation():
     assert (scale > 0).all()
     for name, r in rates.items():
         assert np.abs((r - ref) / scale).max() < 1e-12, name
+    # --solver-state: the same two loops on the solver's state of a short weak flume
+    n, calls, rates = layouts.solver_passes(0.2)
+    assert set(calls) == {"separate", "packed"} and n > 1000
+    ref = rates["separate"]
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    assert (scale > 0).all()
+    assert np.abs((rates["packed"] - ref) / scale).max() < 1e-12
 
 
 def test_against_imports_the_other_tree_and_puts_this_one_back(tmp_path):
