@@ -236,19 +236,37 @@ def passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
     f = col["fields"]
     n = f.shape[1]
     grid = (col["cell"], col["cell_start"], col["row_len"], col["n_rows"])
-    rec = np.ascontiguousarray(f.T)
+    calls, rates = sorted_layouts(list(f), grid, n_chunks)
     stale = [np.ascontiguousarray(a) for a in col["stale_fields"]]
-    sorted_ = [np.ascontiguousarray(a) for a in f]
+    out_i = np.zeros((n_chunks, 3, n))
+    calls["indexed"] = lambda: indexed(order, *stale, *grid, out_i)
+    calls["indexed"]()
+    rates["indexed"] = out_i.sum(0)[:, order]
+    return n, calls, rates
+
+
+def sorted_layouts(fields: list, grid: tuple, n_chunks: int) -> tuple[dict, dict]:
+    """({layout: a force pass as a call}, {layout: its rates (3, n) after one call}) of the
+    separate and packed layouts of ``fields`` (N_FIELDS arrays in cell order) on ``grid``
+    (cell, cell_start, row_len, n_rows)."""
+    separate_fields = [np.ascontiguousarray(a, dtype=np.float64) for a in fields]
+    n = separate_fields[0].size
+    rec = np.ascontiguousarray(np.stack(separate_fields, axis=1))
     out_s = np.zeros((n_chunks, 3, n))
     out_p = np.zeros((n_chunks, n, 4))
-    out_i = np.zeros((n_chunks, 3, n))
-    calls = {"separate": lambda: separate(*sorted_, *grid, out_s),
-             "packed": lambda: packed(rec, *grid, out_p),
-             "indexed": lambda: indexed(order, *stale, *grid, out_i)}
+    calls = {"separate": lambda: separate(*separate_fields, *grid, out_s),
+             "packed": lambda: packed(rec, *grid, out_p)}
     for call in calls.values():
         call()
-    rates = {"separate": out_s.sum(0), "packed": out_p.sum(0)[:, :3].T, "indexed": out_i.sum(0)[:, order]}
-    return n, calls, rates
+    return calls, {"separate": out_s.sum(0), "packed": out_p.sum(0)[:, :3].T}
+
+
+def disagreement(rates: dict) -> float:
+    """The largest difference of any layout's rates from the separate layout's, as a fraction of
+    the largest rate of its kind."""
+    ref = rates["separate"]
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    return max(float(np.abs((r - ref) / scale).max()) for r in rates.values())
 
 
 def solver_passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
@@ -256,7 +274,10 @@ def solver_passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
     flume at ``length`` (every particle treated as water)."""
     import sys
     from pathlib import Path
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    here = Path(__file__).resolve().parent
+    for folder in (here, here.parent):
+        if str(folder) not in sys.path:
+            sys.path.insert(0, str(folder))
     import bench_timing
     from bench_sph import DEFAULTS, ROOT, flume_overrides
     from scenes import load_scene
@@ -264,17 +285,9 @@ def solver_passes(length: float, n_chunks: int = 2) -> tuple[int, dict, dict]:
     sim = bench_timing.warmed(Simulation(load_scene(ROOT / DEFAULTS["weak"]["scene"], preset=DEFAULTS["preset"],
                                                     overrides=flume_overrides(length))))
     s, w, g = sim.state, sim.work, sim.grid
-    fields = [np.ascontiguousarray(a, dtype=np.float64) for a in (s.x, s.y, s.vx, s.vy, s.rho, s.m, w.p_rho2, w.vol)]
-    n = s.x.size
     grid = (s.cell.copy(), w.cell_start.copy(), g.row_len, g.n_rows)
-    rec = np.ascontiguousarray(np.stack(fields, axis=1))
-    out_s = np.zeros((n_chunks, 3, n))
-    out_p = np.zeros((n_chunks, n, 4))
-    calls = {"separate": lambda: separate(*fields, *grid, out_s),
-             "packed": lambda: packed(rec, *grid, out_p)}
-    for call in calls.values():
-        call()
-    return n, calls, {"separate": out_s.sum(0), "packed": out_p.sum(0)[:, :3].T}
+    calls, rates = sorted_layouts([s.x, s.y, s.vx, s.vy, s.rho, s.m, w.p_rho2, w.vol], grid, n_chunks)
+    return s.x.size, calls, rates
 
 
 def main() -> None:
@@ -289,8 +302,7 @@ def main() -> None:
     cases = []
     for length in (float(v) for v in args.lengths.split(",")):
         n, calls, rates = (solver_passes if args.solver_state else passes)(length, numba.get_num_threads())
-        scale = np.abs(rates["separate"]).max(axis=1, keepdims=True)
-        worst = max(float(np.abs((r - rates["separate"]) / scale).max()) for r in rates.values())
+        worst = disagreement(rates)
         if worst > 1e-12:
             raise SystemExit(f"the layouts disagree at L = {length} m: {worst:.1e} of the largest rate")
         cases.append((length, n, calls))

@@ -9,8 +9,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _bench():
-    spec = importlib.util.spec_from_file_location("bench_sph", ROOT / "bench" / "bench_sph.py")
+def _bench(name: str = "bench_sph"):
+    """bench/<name>.py, loaded by path (bench/ on sys.path, where the benches import each other)."""
+    import sys
+    if str(ROOT / "bench") not in sys.path:
+        sys.path.append(str(ROOT / "bench"))
+    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -62,23 +66,16 @@ def test_the_pair_layouts_bench_compares_one_computation():
     compute the same rates (to round-off: 1e-12 of the largest, the same sums in the same order),
     and those rates are not zero (the column is jittered and moved, so pressure, viscosity and
     diffusion all act)."""
-    spec = importlib.util.spec_from_file_location("pair_layouts", ROOT / "bench" / "pair_layouts.py")
-    layouts = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(layouts)
+    layouts = _bench("pair_layouts")
     n, calls, rates = layouts.passes(0.1)
     assert set(calls) == {"separate", "packed", "indexed"} and n == 25 * 100
-    ref = rates["separate"]
-    scale = np.abs(ref).max(axis=1, keepdims=True)
-    assert (scale > 0).all()
-    for name, r in rates.items():
-        assert np.abs((r - ref) / scale).max() < 1e-12, name
+    assert (np.abs(rates["separate"]).max(axis=1) > 0).all()
+    assert layouts.disagreement(rates) < 1e-12
     # --solver-state: the same two loops on the solver's state of a short weak flume
     n, calls, rates = layouts.solver_passes(0.2)
     assert set(calls) == {"separate", "packed"} and n > 1000
-    ref = rates["separate"]
-    scale = np.abs(ref).max(axis=1, keepdims=True)
-    assert (scale > 0).all()
-    assert np.abs((rates["packed"] - ref) / scale).max() < 1e-12
+    assert (np.abs(rates["separate"]).max(axis=1) > 0).all()
+    assert layouts.disagreement(rates) < 1e-12
 
 
 def test_against_imports_the_other_tree_and_puts_this_one_back(tmp_path):
@@ -107,14 +104,9 @@ def test_huge_pages_bench_runs_the_same_steps():
     """``bench/huge_pages.py`` times a run whose arrays it has copied into huge pages: that run
     takes the same steps as the run it was copied from, to the last bit (only where the arrays
     live differs)."""
-    import sys
-
     from scenes import load_scene
     from sph.solver import Simulation
-    sys.path.insert(0, str(ROOT / "bench"))
-    spec = importlib.util.spec_from_file_location("huge_pages", ROOT / "bench" / "huge_pages.py")
-    huge = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(huge)
+    huge = _bench("huge_pages")
     scene = load_scene("dam_break", overrides=["numerics.dx=0.01"])
     plain, moved = Simulation(scene), huge.rehome(Simulation(scene))
 
