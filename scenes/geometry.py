@@ -220,30 +220,27 @@ def wall_layer_offsets(side: Side, layers: int, spacing: float) -> list[float]:
 
 
 def dedupe(points: np.ndarray, min_distance: float) -> np.ndarray:
-    """Indices of points to keep so that no two kept points are closer than min_distance."""
+    """Indices of points to keep so that no two kept points are closer than min_distance: in
+    index order, a point is kept unless an earlier kept point is closer. Only the points that
+    have a closer earlier neighbour (where walls meet) are visited one by one; the pairs come
+    from a k-d tree, so the tens of thousands of points of a fine wall cost milliseconds."""
+    from scipy.spatial import cKDTree
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
-    cell = np.floor(points / min_distance).astype(np.int64)
-    buckets: dict[tuple[int, int], list[int]] = {}
-    keep = []
-    md2 = min_distance * min_distance
-    for i, (cx, cy) in enumerate(cell):
-        ok = True
-        for ox in (-1, 0, 1):
-            for oy in (-1, 0, 1):
-                for j in buckets.get((cx + ox, cy + oy), ()):
-                    d = points[i] - points[j]
-                    if d[0] * d[0] + d[1] * d[1] < md2:
-                        ok = False
-                        break
-                if not ok:
-                    break
-            if not ok:
-                break
-        if ok:
-            keep.append(i)
-            buckets.setdefault((cx, cy), []).append(i)
-    return np.array(keep, dtype=np.int64)
+    keep = np.ones(len(points), dtype=bool)
+    pairs = cKDTree(points).query_pairs(min_distance, output_type="ndarray")
+    if len(pairs):
+        # query_pairs includes pairs at exactly min_distance; closer than it only
+        d = points[pairs[:, 0]] - points[pairs[:, 1]]
+        pairs = pairs[(d * d).sum(axis=1) < min_distance * min_distance]   # (i, j), i < j
+        pairs = pairs[np.argsort(pairs[:, 1], kind="stable")]
+        later, first = np.unique(pairs[:, 1], return_index=True)
+        bounds = np.append(first, len(pairs))
+        for k, i in enumerate(later):
+            # every earlier point of i's pairs has been decided
+            if keep[pairs[bounds[k]:bounds[k + 1], 0]].any():
+                keep[i] = False
+    return np.flatnonzero(keep)
 
 
 def polygon_area(poly) -> float:

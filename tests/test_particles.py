@@ -86,3 +86,28 @@ def test_a_column_against_one_wall_keeps_dx_from_it():
     fl = p.kind == 0
     cols = np.unique(np.round(p.x[fl], 9))
     assert np.allclose(np.diff(cols), dx) and 0.584 - cols[-1] == pytest.approx(dx / 2)
+
+
+def test_dedupe_keeps_a_point_unless_an_earlier_kept_point_is_closer():
+    """scenes.geometry.dedupe against its definition written as the plain double loop: in index
+    order, a point goes if a kept earlier point is closer than the distance. Random clouds of
+    1-400 points, and a square lattice whose spacing is the distance (points exactly that far
+    apart all stay)."""
+    import numpy as np
+
+    from scenes import geometry as geo
+
+    def reference(p, md):
+        kept = []
+        for i in range(len(p)):
+            if all(((p[i] - p[j]) ** 2).sum() >= md * md for j in kept):
+                kept.append(i)
+        return np.array(kept, dtype=np.int64)
+    rng = np.random.default_rng(5)
+    for _ in range(25):
+        p = rng.uniform(0.0, 1.0, (int(rng.integers(1, 400)), 2))
+        md = float(rng.uniform(0.01, 0.2))
+        assert np.array_equal(geo.dedupe(p, md), reference(p, md))
+    lattice = np.stack(np.meshgrid(np.arange(12) * 0.25, np.arange(12) * 0.25), -1).reshape(-1, 2)
+    assert len(geo.dedupe(lattice, 0.25)) == len(lattice)
+    assert len(geo.dedupe(np.zeros((0, 2)), 0.1)) == 0
