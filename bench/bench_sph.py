@@ -63,25 +63,38 @@ def warmed(scene, steps: int = 20) -> Simulation:
 
 
 def measure_many(scenes, steps: int, warm: int = 20, repeats: int = 3) -> list[dict]:
-    """Time per step of each scene's run, best of ``repeats`` x ``steps`` steps after ``warm``,
-    and the median of the rounds (how far the machine's speed moved during the run).
-    The runs are built first and timed in turn, one round of every run before the next, so a
+    """Time per step of each scene's run in ``repeats`` rounds of the same ``steps`` steps after
+    ``warm`` (:func:`bench_timing.time_balanced_rounds`: every round from the same state, a
+    smaller run repeating its steps until its block lasts about as long as the largest run's):
+    the best round (the throughput), the rounds' median (how far the machine's speed moved during
+    the run) and every round's time, from which :func:`print_rows` takes each round's exponent.
+    The runs are built first and timed in turn, one block of every run in each round, so a
     drift of the machine's speed reaches every size alike: measured one size after the other,
     a shared machine that slows by 10 % during the largest size moves the exponent by 0.04.
     The host's speed changes within minutes (at 320 k particles a 200-step round takes 7-10 s),
     so more, shorter rounds (``--rounds``) give each size more chances at the fast state."""
     sims = [warmed(scene, warm) for scene in scenes]
-    rounds = bench_timing.time_rounds(sims, steps, repeats)
+    rounds = bench_timing.time_balanced_rounds(sims, steps, repeats)
     rows = []
-    for scene, sim, per_round in zip(scenes, sims, rounds):
+    for scene, sim, per_round, block in zip(scenes, sims, rounds, bench_timing.block_repeats(sims)):
         per_step = min(per_round)
         passes = 2 if scene.numerics.integrator.value == "symplectic" else 1
         n = sim.x.size
         rows.append({"dx": scene.numerics.dx, "particles": n, "fluid": sim.num.n_fluid,
                      "seconds_per_step": per_step, "seconds_per_step_median": float(np.median(per_round)),
-                     "rounds": len(per_round), "particle_steps_per_s": n / per_step,
+                     "seconds_per_step_rounds": [float(v) for v in per_round], "block_repeats": block,
+                     "steps": steps, "rounds": len(per_round), "particle_steps_per_s": n / per_step,
                      "force_passes_per_s": passes / per_step, "effects": sim.effect_names()})
     return rows
+
+
+def round_exponent_summary(rows: list[dict], count: str = "particles") -> dict:
+    """The median and the quartiles of the rounds' exponents of time per step against
+    ``row[count]`` (:func:`bench_timing.round_exponents`): each from one round's blocks, which
+    share one state of the host."""
+    e = bench_timing.round_exponents([r[count] for r in rows], [r["seconds_per_step_rounds"] for r in rows])
+    q1, median, q3 = (float(v) for v in np.percentile(e, [25, 50, 75]))
+    return {"median": median, "q1": q1, "q3": q3, "rounds": [float(v) for v in e]}
 
 
 def log_slope(rows: list[dict], x: str, y: str) -> float:
@@ -125,7 +138,8 @@ def print_rows(rows: list[dict], label: str) -> None:
               f"{r['seconds_per_step'] * 1e3:8.3f} ms/step  {r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s  "
               f"{r['seconds_per_step'] / r['fluid'] * 1e9:6.1f} ns per fluid particle-step  "
               f"{r['force_passes_per_s']:8.1f} force passes/s  "
-              f"(best of {r['rounds']} rounds; median {r['seconds_per_step_median'] / r['seconds_per_step'] - 1:+.0%})",
+              f"(best of {r['rounds']} rounds of {r['block_repeats']} x {r['steps']} steps; "
+              f"median {r['seconds_per_step_median'] / r['seconds_per_step'] - 1:+.0%})",
               flush=True)
     if len(rows) > 1:
         slope, slope_fluid = exponents(rows)
@@ -133,7 +147,12 @@ def print_rows(rows: list[dict], label: str) -> None:
         mix = log_slope(rows, "particles", "fluid")
         print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
               f"wall share {share[0]:.0%} -> {share[-1]:.0%}: a cost proportional to the fluid particles "
-              f"reads N^{mix:.3f})", flush=True)
+              f"reads N^{mix:.3f}), from each size's best round", flush=True)
+        if "seconds_per_step_rounds" in rows[0]:
+            every, fluid = round_exponent_summary(rows), round_exponent_summary(rows, "fluid")
+            print(f"cost per step ~ N^{every['median']:.3f} (quartiles {every['q1']:.3f}-{every['q3']:.3f}), "
+                  f"~ N_fluid^{fluid['median']:.3f} ({fluid['q1']:.3f}-{fluid['q3']:.3f}): the median of the "
+                  f"{len(every['rounds'])} rounds' exponents, each from one round's sizes", flush=True)
     if len(rows) > 2:
         cost_fluid, cost_wall, worst = kind_costs(rows)
         print(f"time per step = a N_fluid + b N_wall: a = {cost_fluid * 1e9:.1f} ns per fluid particle-step, "
@@ -491,6 +510,8 @@ def main() -> None:
             Path(args.json).write_text(json.dumps({"threads": numba.get_num_threads(), "preset": args.preset,
                                                    "weak": weak, "exponent": slope,
                                                    "exponent_fluid": slope_fluid,
+                                                   "round_exponents": round_exponent_summary(weak),
+                                                   "round_exponents_fluid": round_exponent_summary(weak, "fluid"),
                                                    "fluid_wall_costs_fit": kind_costs(weak)}, indent=2))
         return
     start = start_up(args.scene, args.preset, float(args.sizes.split(",")[0]))
@@ -540,6 +561,7 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump({"threads": numba.get_num_threads(), "scene": args.scene, "preset": args.preset,
                        "start_up": start, "sizes": rows, "exponent": slope, "exponent_fluid": slope_fluid,
+                       "round_exponents": round_exponent_summary(rows) if len(rows) > 1 else None,
                        "fluid_wall_costs_fit": kind_costs(rows) if len(rows) > 2 else None,
                        "effect_cost_ratio": ratios},
                       fh, indent=2)

@@ -122,3 +122,49 @@ def test_huge_pages_bench_runs_the_same_steps():
     for name in ("x", "y", "vx", "vy", "rho", "pid"):
         assert np.array_equal(getattr(plain, name), getattr(moved, name)), name
     assert np.abs(plain.vy).max() > 0
+
+
+def test_balanced_rounds_repeat_the_same_steps_from_one_state():
+    """bench_timing.time_balanced_rounds: a restored snapshot takes the very same steps again
+    (to the last bit: the rounds time the same work), a smaller run repeats its block about
+    (largest count / its count) times, and every round gives each run one time per step."""
+    from scenes import load_scene
+    timing = _bench("bench_timing")
+    sims = [timing.warmed(bench_sim, steps=2) for bench_sim in (
+        _simulation(load_scene("dam_break", preset="modern", overrides=["numerics.dx=0.01"])),
+        _simulation(load_scene("dam_break", preset="modern", overrides=["numerics.dx=0.02"])))]
+    small = sims[1]
+    snap = timing.snapshot(small)
+    small._advance(1e9, max_steps=3)
+    first = {name: getattr(small, name).copy() for name in small.PER_PARTICLE} | {"t": small.t}
+    timing.restore(small, snap)
+    assert small.t == snap["t"]
+    small._advance(1e9, max_steps=3)
+    for name in small.PER_PARTICLE:
+        assert np.array_equal(getattr(small, name), first[name]), name
+    assert small.t == first["t"]
+    repeats = timing.block_repeats(sims)
+    assert repeats[0] == 1 and repeats[1] == round(sims[0].x.size / small.x.size) > 1
+    times = timing.time_balanced_rounds(sims, steps=2, rounds=3)
+    assert [len(t) for t in times] == [3, 3]
+    assert all(0.0 < v < np.inf for t in times for v in t)
+
+
+def test_round_exponents_cancel_each_rounds_speed():
+    """A round's exponent comes from that round's times alone: a host twice as slow in one round
+    and three times as fast in another leaves every round's exponent at the cost's own, and a
+    change of speed within one round moves that round's exponent only."""
+    timing = _bench("bench_timing")
+    counts = [20_000, 80_000, 320_000]
+    speeds = [1.0, 2.0, 1.0 / 3.0]
+    times = [[s * 1e-9 * n**1.07 for s in speeds] for n in counts]
+    assert np.allclose(timing.round_exponents(counts, times), 1.07, atol=1e-12)
+    # the slow round at the largest size only, the fast one at the smallest: best-of mixes them
+    times[0][2] /= 3.0
+    e = timing.round_exponents(counts, times)
+    assert np.allclose(e[:2], 1.07) and e[2] > 1.07
+
+
+def _simulation(scene):
+    from sph.solver import Simulation
+    return Simulation(scene)
