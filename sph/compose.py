@@ -20,11 +20,15 @@ The module holds, for that structure only:
 - ``force_loop``: each pair within the support once (the half of :mod:`sph.neighbours`'s
   stencil after the particle), both particles' terms from the one kernel evaluation, the
   particles split into one chunk per thread that writes the rates of its own slots and keeps
-  overflow rows for those past its end (``Work.acc``);
+  overflow rows for those past its end (``Work.acc``); ``gather_force_loop``, the same loop
+  with the neighbour sort's gather and the equation of state done inside it, each chunk filling
+  its slots of the cell order just ahead of its traversal (what a step runs where nothing comes
+  between the gather and the forces: no summation density, no ghost nodes);
   ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
   ``eos_loop`` (p, and p / rho^2 and m / rho for the pair terms), ``sink_loop`` (only with a
   sink), ``ghost_loop`` (only with a wall model with ghost nodes: mDBC);
-- ``evaluate`` (neighbour sort, [summation density], [ghost nodes], equation of state, forces) and ``advance``
+- ``evaluate`` (neighbour sort, [summation density], [ghost nodes], equation of state, forces;
+  the gather, equation of state and forces in one pass where nothing comes between them) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
   [sinks]; evaluation; guards; [the wall sensors due: ``sensor_sample``, only in a scene with
@@ -215,7 +219,7 @@ from numba import njit, prange
 from sph.effects.base import BUFFER, F_NORM, FLUID, GONE, INV_H, SUPPORT2, VERLET_STEPS, W_NORM, WALL
 from sph.guards import DT_COLLAPSE, guard
 from sph.integrators import symplectic_correct, symplectic_predict, time_step, verlet_update
-from sph.neighbours import cell_of, chunk_spans, sort_by_cell, stencil
+from sph.neighbours import R, cell_of, chunk_spans, compute_cells, counting_sort, gather_kind, sort_by_cell, stencil
 from sph.state import Fields
 """
 
@@ -436,6 +440,62 @@ def ghost_loop(s, ghost, cell_start, grid, prm):
         vy[i] = v_b'''
 
 
+_GATHERED = ("x", "y", "vx", "vy", "rho", "m", "pid", "vx0", "vy0", "rho0")
+
+
+def _gather_slot(indent: str) -> str:
+    """Slot g of the cell order filled from particle order[g] of the unsorted state (every array
+    but the kind, which ``gather_kind`` moved first, and the cell ids, which the counting sort
+    wrote), with its equation of state: p, p / rho^2 and m / rho."""
+    lines = ["o = order[g]"] + [f"b_{f}[g] = a_{f}[o]" for f in _GATHERED] + [
+        "rho_g = b_rho[g]", "p_g = eos(rho_g, prm)", "inv_rho = 1.0 / rho_g", "p[g] = p_g",
+        "p_rho2[g] = p_g * inv_rho * inv_rho", "vol[g] = b_m[g] * inv_rho"]
+    return "".join(f"{indent}{line}\n" for line in lines)
+
+
+_FUSED_DOC = """The neighbour sort's gather and the equation of state, fused into the force pass:
+    each chunk fills its own slots of the cell order (from ``order``, the counting sort's
+    permutation of the unsorted state ``a`` into ``b``) just ahead of the traversal, up to the
+    end of the R rows above the particle it is at, so that a pair's data are read from the
+    caches they were just written to and not, past the L3, from main memory; the slots that an
+    earlier chunk's stencils reach past its end are filled first, in a pass of their own. The
+    kinds are in cell order already (``gather_kind``: the chunks' split counts fluid slots).
+
+    """
+
+_FUSED_BIND = "".join(f"    {line}\n" for line in (
+    ["s = Fields(b.x, b.y, b.vx, b.vy, b.rho, w.p, b.m, b.kind, w.p_rho2, w.vol)", "cell = b.cell"]
+    + [f"a_{f} = a.{f}" for f in _GATHERED] + [f"b_{f} = b.{f}" for f in _GATHERED]
+    + ["p = w.p", "p_rho2 = w.p_rho2", "vol = w.vol", "n_rows = grid.n_rows"]))
+
+
+def _force_loop_variants(template: str) -> tuple[str, str]:
+    """The force loop's text (with its insertion points) as ``force_loop`` and as
+    ``gather_force_loop`` (:data:`_FUSED_DOC`); the pair loop between them is the same text."""
+    def fill(text, **parts):
+        for key, value in parts.items():
+            text = text.replace(f"<{key}>", value)
+        return text
+    plain = fill(template, signature="force_loop(s, cell, cell_start, grid, w, prm)", doc="", bind="",
+                 head="", start="", frontier="", tail="")
+    head = ("    # the slots an earlier chunk reaches past its end, before any chunk's traversal\n"
+            "    for c in prange(1, n_chunks):\n"
+            "        for g in range(spans[c, 0], min(spans[c - 1, 2], spans[c, 1])):\n"
+            + _gather_slot(" " * 12))
+    start = ("        g = max(lo, min(spans[c - 1, 2], hi)) if c > 0 else lo\n"
+             "        row_filled = -1\n")
+    frontier = ("            # on entering a row: filled up to the end of the R rows above it (within the chunk)\n"
+                "            if cyi != row_filled:\n"
+                "                row_filled = cyi\n"
+                "                ahead = min(hi, cell_start[min(cyi + R + 1, n_rows) * row_len])\n"
+                "                while g < ahead:\n" + _gather_slot(" " * 20) + "                    g += 1\n")
+    tail = ("        # the rest of the chunk: removed particles, in the sink cell past the grid\n"
+            "        while g < hi:\n" + _gather_slot(" " * 12) + "            g += 1\n")
+    fused = fill(template, signature="gather_force_loop(a, b, cell_start, order, grid, w, prm)",
+                 doc=_FUSED_DOC, bind=_FUSED_BIND, head=head, start=start, frontier=frontier, tail=tail)
+    return plain, fused
+
+
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool,
            with_sensors: bool = False, with_shift: bool = False, with_ghosts: bool = False) -> list[str]:
     wall_one = ("                        elif ka == WALL:\n"
@@ -473,8 +533,8 @@ def deposit(j, hi, a, b, d, ax, ay, drho, over):
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def force_loop(s, cell, cell_start, grid, w, prm):
-    """Every pair within the kernel support once: j in the half stencil of i (after i in i's
+def <signature>:
+    """<doc>Every pair within the kernel support once: j in the half stencil of i (after i in i's
     own row, every slot of the R rows above), so j > i. One distance and kernel evaluation
     gives both particles' terms: for two fluid particles the effects' shared forms
     (``fluid_pair_both``); otherwise the fluid pair terms for a fluid particle, the wall pair
@@ -491,7 +551,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     settled after the loop. The rates are written once per particle, with no pass over
     per-chunk copies of them. Half the candidates and kernel evaluations of summing each
     particle's full stencil; the pair terms are the same functions."""
-    ax = w.ax
+<bind>    ax = w.ax
     ay = w.ay
     drho = w.drho
     acc = w.acc
@@ -505,7 +565,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
     support2 = prm[SUPPORT2]
     row_len = grid.row_len
     spans = chunk_spans(kind, cell, cell_start, grid, n_chunks)
-    for c in prange(n_chunks):
+<head>    for c in prange(n_chunks):
         lo = spans[c, 0]
         hi = spans[c, 1]
         # the slots an earlier chunk's overflow rows reach are settled after the loop
@@ -515,14 +575,14 @@ def force_loop(s, cell, cell_start, grid, w, prm):
         ax[lo:hi] = 0.0
         ay[lo:hi] = 0.0
         drho[lo:hi] = 0.0
-        for i in range(lo, hi):
-            ki = kind[i]
+<start>        for i in range(lo, hi):
+            ci = cell[i]
+            cyi = ci // row_len
+<frontier>            ki = kind[i]
             if ki == GONE:
                 continue    # its rates stay zero: the sink cell is in no stencil
             xi = x[i]
             yi = y[i]
-            ci = cell[i]
-            cyi = ci // row_len
             cy_lo, cy_hi, cx_lo, cx_hi = stencil(ci - cyi * row_len, cyi, grid)
             sax = 0.0
             say = 0.0
@@ -581,7 +641,7 @@ def force_loop(s, cell, cell_start, grid, w, prm):
                 ax[i] += sax
                 ay[i] += say
                 drho[i] += sdr
-    # the slots that earlier chunks' overflow rows reach: those rows' sums, then settle
+<tail>    # the slots that earlier chunks' overflow rows reach: those rows' sums, then settle
     for c in prange(1, n_chunks):
         for i in range(spans[c, 0], min(spans[c - 1, 2], spans[c, 1])):
             if kind[i] == GONE:
@@ -604,6 +664,13 @@ def eos_loop(rho, m, p, p_rho2, vol, prm):
         p[i] = p_i
         p_rho2[i] = p_i * inv_rho * inv_rho
         vol[i] = m[i] * inv_rho''']
+    # the force loop as itself and fused with the gather and the equation of state, which a step
+    # uses where nothing runs between them (no summation density, no ghost nodes)
+    fused = not (with_summation or with_ghosts)
+    marker = '@njit(parallel=True, fastmath=FASTMATH, cache=True)\ndef <signature>'
+    pair_helpers, loop = out[0].split(marker)
+    plain, gather_force = _force_loop_variants(marker + loop)
+    out[0:1] = [pair_helpers.rstrip() + "\n\n\n" + plain] + ([gather_force] if fused else [])
     if with_summation:
         out.append('''@njit(parallel=True, fastmath=FASTMATH, cache=True)
 def summation_loop(s, cell, cell_start, grid, prm):
@@ -632,7 +699,19 @@ def sink_loop(s, prm):
     ghosts = "    ghost_loop(back, w.ghost, w.cell_start, grid, prm)\n" if with_ghosts else ""
     if with_ghosts:
         out.append(_GHOST)
-    out.append(f'''@njit(cache=True)
+    if fused:
+        out.append('''@njit(cache=True)
+def evaluate(s, back, w, grid, prm):
+    """Neighbours (cell ids, counting sort, the kinds in cell order), then the rest of the state
+    gathered into ``back`` in cell order with its equation of state inside the force pass
+    (``gather_force_loop``): forces and density rates. Returns (sorted, spare)."""
+    compute_cells(s, grid)
+    counting_sort(s.cell, w.cell_start, w.order, back.cell)
+    gather_kind(w.order, s.kind, back.kind)
+    gather_force_loop(s, back, w.cell_start, w.order, grid, w, prm)
+    return back, s''')
+    else:
+        out.append(f'''@njit(cache=True)
 def evaluate(s, back, w, grid, prm):
     """Neighbours (cell ids, counting sort, the state gathered into ``back`` in cell order),
     [summation density], [the wall particles' state from their ghost nodes], equation of state,
@@ -740,7 +819,7 @@ class Compiled:
     offsets: dict
     n_params: int
     module: object          # the generated module (its source: module.__file__)
-    force_loop: Callable
+    force_loop: Callable    # the one a step runs: gather_force_loop where the step fuses the gather into it
     eos_loop: Callable
     evaluate: Callable
     advance: Callable
@@ -832,7 +911,8 @@ def compose(kernel_name: str, effects: tuple[Effect, ...], integrator: str = "ve
     source, offsets, n_params = generate(kernel_name, effects, integrator, sensors)
     mod = load_generated("sphvof_loops", source)
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=n_params, module=mod,
-                    force_loop=mod.force_loop, eos_loop=mod.eos_loop, evaluate=mod.evaluate,
+                    force_loop=getattr(mod, "gather_force_loop", mod.force_loop), eos_loop=mod.eos_loop,
+                    evaluate=mod.evaluate,
                     advance=mod.advance, summation_loop=getattr(mod, "summation_loop", None),
                     sink_loop=getattr(mod, "sink_loop", None),
                     sensor_sample=getattr(mod, "sensor_sample", None))

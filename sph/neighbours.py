@@ -143,6 +143,15 @@ def gather(order, a, b):
         b_rho0[k] = a_rho0[o]
 
 
+@njit(cache=True, parallel=True)
+def gather_kind(order, a_kind, b_kind):
+    """b_kind[k] = a_kind[order[k]]: the kinds in cell order, ahead of the rest of the state
+    (the force loop's chunks split the slots by their fluid count before it fills them,
+    ``gather_force_loop`` in sph.compose)."""
+    for k in prange(order.size):
+        b_kind[k] = a_kind[order[k]]
+
+
 @njit(cache=True)
 def sort_by_cell(s, back, cell_start, order, grid):
     """Cell ids, counting sort, and the state gathered into ``back`` in cell order."""

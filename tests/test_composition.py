@@ -244,6 +244,56 @@ def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
         assert np.abs(sim.ax).max() > 0 and np.abs(sim.drho).max() > 0
 
 
+
+def test_the_fused_gather_fills_every_slot_for_any_chunk_count():
+    """A step fuses the neighbour sort's gather and the equation of state into the force pass
+    (sph.compose's ``gather_force_loop``: each chunk fills its slots just ahead of its traversal,
+    the slots an earlier chunk reaches first). From a shuffled state, with the spare state
+    poisoned (NaN, -1) so that a slot left unfilled shows: every array of the sorted state is
+    the old one permuted by the sort's order, exactly (the cell ids ascending), and p, p / rho^2 and m / rho are the
+    separate EOS stage's values (1e-12: the fused pass computes them under fast-math), with one
+    chunk, two and seven; in a dam break and in the sluice gate's constant-head variant (buffer
+    and removed particles)."""
+    import numpy as np
+
+    from scenes import load_scene
+    from sph.effects.base import GONE
+    from sph.solver import Simulation
+    from sph.state import STATE_FIELDS, force_accumulators
+    rng = np.random.default_rng(5)
+    for name, preset, over, steps in (
+            ("dam_break", None, ["numerics.dx=0.008"], 300),
+            ("sluice_gate", "constant_head", ["numerics.dx=0.5", "numerics.end_time=0.5"], 50)):
+        sim = Simulation(load_scene(name, preset=preset, overrides=over))
+        assert hasattr(sim.compiled.module, "gather_force_loop")
+        sim.warm_up()
+        sim._advance(1e9, max_steps=steps)
+        if name == "sluice_gate":
+            sim.state.kind[rng.choice(np.flatnonzero(sim.state.kind == 0), 5, replace=False)] = GONE
+        for chunks in (1, 2, 7):
+            sim.work = sim.work._replace(acc=force_accumulators(sim.x.size, chunks))
+            shuffle = rng.permutation(sim.x.size)
+            for field in STATE_FIELDS:
+                a = getattr(sim.state, field)
+                a[:] = a[shuffle]
+            old = {field: getattr(sim.state, field).copy() for field in STATE_FIELDS}
+            for field in STATE_FIELDS:
+                spare = getattr(sim.back, field)
+                spare.fill(np.nan if spare.dtype.kind == "f" else -1)
+            sim.work.p.fill(np.nan)
+            sim.evaluate()
+            order = sim.work.order
+            # the cell ids are the sort's own (the removed particles' the sink cell), in order
+            assert (np.diff(sim.state.cell) >= 0).all()
+            for field in STATE_FIELDS:
+                if field != "cell":
+                    assert np.array_equal(getattr(sim.state, field), old[field][order]), (name, chunks, field)
+            p, p_rho2, vol = (np.full(sim.x.size, np.nan) for _ in range(3))
+            sim.compiled.eos_loop(sim.rho, sim.m, p, p_rho2, vol, sim.prm)
+            for got, want in ((sim.work.p, p), (sim.work.p_rho2, p_rho2), (sim.work.vol, vol)):
+                assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max()), (name, chunks)
+
+
 def _guard_reference(sim):
     """The guards written out in numpy on the state and rates the evaluation left: (max |v|^2,
     max |a|^2, max density deviation) over the finite fluid particles, and the highest criterion
