@@ -11,7 +11,7 @@ process with a cold and a warm loop cache.
 this tree's in one process, their runs timed in interleaved rounds, and prints their ratios: every
 speed claim is a same-run ratio (with ``--weak``, on the flume's lengths). ``--stages`` times each compiled stage
 of a step (cell ids, counting sort, gather, equation of state, forces, update, guards; and the
-gather, equation of state and forces fused into one pass, as a step runs them) on this
+gather, equation of state and forces fused into one pass, as a step runs them past the largest cache) on this
 tree at each size (with ``--weak``, at each flume length), and the force loop's traversal floor:
 the same loop with the pair physics replaced by one multiply-add (:func:`traversal_floor`); the ns
 per particle of each stage at the largest size over the smallest's shows which stage's cost per
@@ -303,7 +303,7 @@ def traversal_floor():
     return _FLOOR
 
 
-FUSED_STAGE = "  gather, EOS and forces fused (a step's)"
+FUSED_STAGE = "  gather, EOS and forces fused (a large step's)"
 FUSED_PARTS = ("gather (the state in cell order)", "equation of state", "forces (pair and particle terms)")
 
 
@@ -319,8 +319,13 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
     from sph.neighbours import compute_cells, counting_sort, gather, gather_kind
     from sph.state import fields
 
+    from sph import compose
+
     def calls_for(sim):
         mod, w, prm = sim.compiled.module, sim.work, sim.prm
+        # the fused pass at every size, whichever structure the size's run chose
+        fused = compose.compose(sim.kernel.name, sim.effects, integrator=sim.scene.numerics.integrator.value,
+                                sensors=bool(sim.scene.outputs.sensors), fuse_gather=True).module
         dt = float(sim.info[5])
         return {
             "cell ids": lambda: compute_cells(sim.state, sim.grid),
@@ -334,9 +339,9 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
             "update (Verlet, dt = 0)": lambda: verlet_update(0.0 * dt, False, sim.state, w, prm),
             "guards": lambda: guard(sim.state, w, prm, sim.bounds, sim.res),
         } | ({FUSED_STAGE: lambda: (gather_kind(w.order, sim.state.kind, sim.back.kind),
-                                    mod.gather_force_loop(sim.state, sim.back, w.cell_start, w.order, sim.grid,
-                                                          w, prm))}
-             if hasattr(mod, "gather_force_loop") else {})
+                                    fused.gather_force_loop(sim.state, sim.back, w.cell_start, w.order, sim.grid,
+                                                            w, prm))}
+             if hasattr(fused, "gather_force_loop") else {})
     sims = [warmed(scene) for scene in scenes]
     # the gather writes the spare state from the sorted one; the state is already in cell order,
     # so the permutation is the identity and every stage leaves the state as it found it
@@ -372,7 +377,7 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
         # a step runs the fused stage in place of the three it fuses
         fused = [t - sum(r["ms"][k] for k in FUSED_PARTS) + r["ms"][FUSED_STAGE] for t, r in zip(totals, rows)]
         cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(fused, rows))
-        print(f"  {'sum of the stages a step runs (fused)':<48} {cells}" + growth(fused))
+        print(f"  {'sum of the stages, the three fused':<48} {cells}" + growth(fused))
     # the gather on a state already in cell order is a copy: per particle it reads and writes
     # every state array but the cell ids, and reads the permutation
     moved = [2 * sum(a.itemsize for name, a in sim.state._asdict().items() if name != "cell")

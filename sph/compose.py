@@ -22,13 +22,14 @@ The module holds, for that structure only:
   particles split into one chunk per thread that writes the rates of its own slots and keeps
   overflow rows for those past its end (``Work.acc``); ``gather_force_loop``, the same loop
   with the neighbour sort's gather and the equation of state done inside it, each chunk filling
-  its slots of the cell order just ahead of its traversal (what a step runs where nothing comes
-  between the gather and the forces: no summation density, no ghost nodes);
+  its slots of the cell order just ahead of its traversal (what a step runs when its arrays
+  outgrow the largest cache, :func:`fuse_gather_for`, and nothing comes between the gather and
+  the forces: no summation density, no ghost nodes);
   ``summation_loop`` (only with a ``summation`` effect: each particle's full-stencil sum),
   ``eos_loop`` (p, and p / rho^2 and m / rho for the pair terms), ``sink_loop`` (only with a
   sink), ``ghost_loop`` (only with a wall model with ghost nodes: mDBC);
 - ``evaluate`` (neighbour sort, [summation density], [ghost nodes], equation of state, forces;
-  the gather, equation of state and forces in one pass where nothing comes between them) and ``advance``
+  or the gather, equation of state and forces in one pass) and ``advance``
   (the time loop: between two events no Python runs). One step is the short list of stages in
   ``advance``: time step; update (Verlet; or symplectic predictor, evaluation, corrector);
   [sinks]; evaluation; guards; [the wall sensors due: ``sensor_sample``, only in a scene with
@@ -497,7 +498,8 @@ def _force_loop_variants(template: str) -> tuple[str, str]:
 
 
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool,
-           with_sensors: bool = False, with_shift: bool = False, with_ghosts: bool = False) -> list[str]:
+           with_sensors: bool = False, with_shift: bool = False, with_ghosts: bool = False,
+           fuse_gather: bool = False) -> list[str]:
     wall_one = ("                        elif ka == WALL:\n"
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
@@ -664,9 +666,10 @@ def eos_loop(rho, m, p, p_rho2, vol, prm):
         p[i] = p_i
         p_rho2[i] = p_i * inv_rho * inv_rho
         vol[i] = m[i] * inv_rho''']
-    # the force loop as itself and fused with the gather and the equation of state, which a step
-    # uses where nothing runs between them (no summation density, no ghost nodes)
-    fused = not (with_summation or with_ghosts)
+    # the force loop as itself and, when asked for (:func:`fuse_gather_for`), fused with the
+    # gather and the equation of state, where nothing runs between them (no summation density,
+    # no ghost nodes)
+    fused = fuse_gather and not (with_summation or with_ghosts)
     marker = '@njit(parallel=True, fastmath=FASTMATH, cache=True)\ndef <signature>'
     pair_helpers, loop = out[0].split(marker)
     plain, gather_force = _force_loop_variants(marker + loop)
@@ -826,23 +829,26 @@ class Compiled:
     summation_loop: Callable | None
     sink_loop: Callable | None
     sensor_sample: Callable | None
+    fused_gather: bool = False   # the step fills the sorted state inside the force pass
 
 
 _CACHE: dict[tuple, Compiled] = {}
 
 
-def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str, sensors: bool = False) -> tuple:
+def structure_key(kernel_name: str, effects: tuple[Effect, ...], integrator: str, sensors: bool = False,
+                  fuse_gather: bool = False) -> tuple:
     """The structure: the functions chosen (module and name), not only the effect names: a
     variant of an effect (Monaghan with or without walls) is another loop."""
     def fns(e):
         return tuple(None if f is None else _qualified(f) for f in
                      (e.fluid_pair, e.fluid_pair_both, e.wall_pair, e.fluid_particle, e.fluid_sink, e.eos,
                       e.summation, e.shift_pair, e.shift_particle, e.ghost_state))
-    return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator, sensors)
+    return (kernel_name, tuple((e.name, fns(e), len(e.slots)) for e in effects), integrator, sensors,
+            fuse_gather)
 
 
 def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
-             sensors: bool = False) -> tuple[str, dict, int]:
+             sensors: bool = False, fuse_gather: bool = False) -> tuple[str, dict, int]:
     """(the module's source, each effect's slot offset, the parameter vector's length)."""
     kern = KERNELS[kernel_name]
     src = _Source()
@@ -892,9 +898,11 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
                          "def ghost_state(g, gx, gy, rho_b, prm):\n"
                          f"    return {ghost[0]}(g, gx, gy, rho_b, prm, {ghost[1]})")
     src.parts += _loops(bool(calls["wall_pair"]), summation is not None, bool(calls["fluid_sink"]),
-                        integrator == "symplectic", sensors, shift is not None, ghost is not None)
+                        integrator == "symplectic", sensors, shift is not None, ghost is not None,
+                        fuse_gather)
     doc = ("Composed SPH loops (generated by sph.compose; do not edit).\n\n"
            f"kernel {kernel_name}; integrator {integrator}; {'wall sensors; ' if sensors else ''}"
+           f"{'the gather in the force pass; ' if 'def gather_force_loop' in ''.join(src.parts) else ''}"
            "effects in order, with their slot offsets:\n"
            + "".join(f"  {e.name} @ prm[{offsets[e.name]}:{offsets[e.name] + len(e.slots)}]\n" for e in effects)
            + "\nnumba caches the compiled code beside this file (cache=True).\n")
@@ -902,20 +910,23 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
 
 
 def compose(kernel_name: str, effects: tuple[Effect, ...], integrator: str = "verlet",
-            sensors: bool = False) -> Compiled:
+            sensors: bool = False, fuse_gather: bool = False) -> Compiled:
     """Build (or fetch: from this process's memo, else from the disk cache) the loops for this
-    kernel, set of effects and integrator, with the wall sensors' stage when ``sensors``."""
-    key = structure_key(kernel_name, effects, integrator, sensors)
+    kernel, set of effects and integrator, with the wall sensors' stage when ``sensors``, and
+    the gather inside the force pass when ``fuse_gather`` (:func:`fuse_gather_for`) and the
+    effects allow it."""
+    key = structure_key(kernel_name, effects, integrator, sensors, fuse_gather)
     if key in _CACHE:
         return _CACHE[key]
-    source, offsets, n_params = generate(kernel_name, effects, integrator, sensors)
+    source, offsets, n_params = generate(kernel_name, effects, integrator, sensors, fuse_gather)
     mod = load_generated("sphvof_loops", source)
     comp = Compiled(key=key, effects=effects, offsets=offsets, n_params=n_params, module=mod,
                     force_loop=getattr(mod, "gather_force_loop", mod.force_loop), eos_loop=mod.eos_loop,
                     evaluate=mod.evaluate,
                     advance=mod.advance, summation_loop=getattr(mod, "summation_loop", None),
                     sink_loop=getattr(mod, "sink_loop", None),
-                    sensor_sample=getattr(mod, "sensor_sample", None))
+                    sensor_sample=getattr(mod, "sensor_sample", None),
+                    fused_gather=hasattr(mod, "gather_force_loop"))
     _CACHE[key] = comp
     return comp
 
@@ -982,6 +993,36 @@ def interpolator(kernel_name: str) -> Callable:
     kern = KERNELS[kernel_name]
     mod, w = _qualified(kern.w)
     return load_generated("sphvof_interp", _INTERPOLATOR_SOURCE.format(kernel=kernel_name, module=mod, w=w)).interpolate
+
+
+DEFAULT_CACHE_BYTES = 32 << 20
+
+
+def last_level_cache_bytes() -> int:
+    """The size of the CPU's largest cache (Linux's /sys/devices/system/cpu/cpu0/cache), 32 MB
+    where it cannot be read."""
+    sizes = []
+    for entry in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*/size"):
+        try:
+            text = entry.read_text().strip()
+        except OSError:
+            continue
+        scale = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(text[-1:].upper(), 1)
+        digits = text.rstrip("KkMmGg")
+        if digits.isdigit():
+            sizes.append(int(digits) * scale)
+    return max(sizes) if sizes else DEFAULT_CACHE_BYTES
+
+
+def fuse_gather_for(step_bytes: int, cache_bytes: int | None = None) -> bool:
+    """Whether a step should fill the sorted state inside the force pass (``gather_force_loop``):
+    when its arrays (``step_bytes``: the two states and the evaluation's per-particle arrays)
+    outgrow the largest cache. Past it, separate gather and EOS passes leave the force pass to
+    read the sorted state back from main memory, and the fused pass is faster (whole steps of the
+    weak flume at 320 k particles, 88 MB: 1.02-1.10 in six runs); within it, the separate passes
+    are (0.93 at 5.5 k particles, 0.96 at 21 k; 80 k, 22 MB against 32 MB of L3: 0.94-1.02).
+    docs/sph.md, Throughput."""
+    return step_bytes > (last_level_cache_bytes() if cache_bytes is None else cache_bytes)
 
 
 def threads() -> int:

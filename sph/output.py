@@ -480,6 +480,7 @@ def run_sph(scene: Scene, out: Path, quiet: bool = False, sim: Simulation | None
             "code_version": code_version(),
             "python": platform.python_version(),
             "threads": threads(),
+            "gather_in_force_pass": sim.compiled.fused_gather,
             "particles": {"fluid": sim.num.n_fluid, "wall": sim.num.n_wall, "inflow_buffer": sim.num.n_buffer,
                           "total": sim.x.size},
             "steps": st.steps,

@@ -111,8 +111,11 @@ class Simulation:
     """One SPH run of a scene. ``state`` arrays are cell-sorted and change order every step;
     ``pid`` keeps each particle's identity."""
 
-    def __init__(self, scene: Scene):
-        # set-up in one pass: effects -> particles -> derived numerics -> compiled loops -> state
+    def __init__(self, scene: Scene, fuse_gather: bool | None = None):
+        """``fuse_gather``: whether a step fills the sorted state inside the force pass; None
+        (the default) decides by the step's bytes against the largest cache
+        (:func:`sph.compose.fuse_gather_for`)."""
+        # set-up in one pass: effects -> particles -> derived numerics -> state -> compiled loops
         self.scene = scene
         n = scene.numerics
         self.kernel = KERNELS[n.kernel.value]
@@ -120,14 +123,16 @@ class Simulation:
         self.shifting = any(e.shift_pair is not None for e in self.effects)
         self.particles: Particles = make_particles(scene, self.effects)
         self.num = derive(scene, self.particles, effects=self.effects)
-        # the wall sensors' stage is structure: a scene without sensors compiles none
+        self._allocate()
+        if fuse_gather is None:
+            fuse_gather = C.fuse_gather_for(self.step_bytes())
+        # the wall sensors' stage and the fused gather are structure: fixed here, for the run
         self.compiled = C.compose(self.kernel.name, self.effects, integrator=n.integrator.value,
-                                  sensors=bool(scene.outputs.sensors))
+                                  sensors=bool(scene.outputs.sensors), fuse_gather=fuse_gather)
         self.sensors = sensors_for([geo.sensor_face(scene.geometry, s) for s in scene.outputs.sensors],
                                    [s.rate for s in scene.outputs.sensors])
         self._sensor_rows: list[np.ndarray] = []
         self.prm = self.parameters()
-        self._allocate()
         self.t = 0.0
         self.stats = RunStats()
         self.info = np.zeros(10)
@@ -185,6 +190,13 @@ class Simulation:
         self.work = work_arrays(n, self.grid.row_len * self.grid.n_rows, shifting=self.shifting,
                                 ghost=self._ghost_table())
         self.bounds = G.bounds_for(self.scene, self.num.support)
+
+    def step_bytes(self) -> int:
+        """The bytes of the per-particle arrays a step passes over: the state, its spare and the
+        evaluation's (not the cell list, the overflow rows, of which a step touches a few rows,
+        or the ghost table)."""
+        work = [getattr(self.work, name) for name in ("p", "ax", "ay", "drho", "order", "p_rho2", "vol", "shift")]
+        return int(sum(a.nbytes for a in (*self.state, *self.back, *work)))
 
     def _ghost_table(self) -> np.ndarray | None:
         """The wall model's ghost-node vectors by particle id (wall particles keep their ids and

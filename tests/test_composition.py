@@ -218,17 +218,21 @@ def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
     full-stencil sums of the same pair functions, in a dam break mid-collapse (fluid-fluid,
     fluid-wall and wall-wall pairs, viscosity active) and in the sluice gate's constant-head variant (buffer
     particles of the inflow, an outlet): equal to round-off (1e-10 of the largest term; the summation
-    order differs), with one chunk, two, and a count that does not divide the particles."""
+    order differs), with one chunk, two, and a count that does not divide the particles; with the
+    separate gather and EOS passes and with them inside the force pass."""
+    import itertools
+
     import numpy as np
 
     from scenes import load_scene
     from sph.solver import Simulation
     from sph.state import force_accumulators
     from sph.effects.base import BUFFER, FLUID, WALL
-    for name, preset, over, steps in (
-            ("dam_break", None, ["numerics.dx=0.008"], 300),
-            ("sluice_gate", "constant_head", ["numerics.dx=0.5", "numerics.end_time=0.5"], 50)):
-        sim = Simulation(load_scene(name, preset=preset, overrides=over))
+    cases = (("dam_break", None, ["numerics.dx=0.008"], 300),
+             ("sluice_gate", "constant_head", ["numerics.dx=0.5", "numerics.end_time=0.5"], 50))
+    for (name, preset, over, steps), fuse in itertools.product(cases, (False, True)):
+        sim = Simulation(load_scene(name, preset=preset, overrides=over), fuse_gather=fuse)
+        assert sim.compiled.fused_gather == fuse
         sim.warm_up()
         sim._advance(1e9, max_steps=steps)
         kinds = set(np.unique(sim.kind).tolist())
@@ -242,7 +246,6 @@ def test_force_loop_matches_the_full_stencil_sums_for_any_chunk_count():
             err = np.abs(got - want).max(axis=0) / scale
             assert (err < 1e-10).all(), (name, chunks, err, kinds)
         assert np.abs(sim.ax).max() > 0 and np.abs(sim.drho).max() > 0
-
 
 
 def test_the_fused_gather_fills_every_slot_for_any_chunk_count():
@@ -264,8 +267,8 @@ def test_the_fused_gather_fills_every_slot_for_any_chunk_count():
     for name, preset, over, steps in (
             ("dam_break", None, ["numerics.dx=0.008"], 300),
             ("sluice_gate", "constant_head", ["numerics.dx=0.5", "numerics.end_time=0.5"], 50)):
-        sim = Simulation(load_scene(name, preset=preset, overrides=over))
-        assert hasattr(sim.compiled.module, "gather_force_loop")
+        sim = Simulation(load_scene(name, preset=preset, overrides=over), fuse_gather=True)
+        assert sim.compiled.fused_gather and hasattr(sim.compiled.module, "gather_force_loop")
         sim.warm_up()
         sim._advance(1e9, max_steps=steps)
         if name == "sluice_gate":
@@ -292,6 +295,26 @@ def test_the_fused_gather_fills_every_slot_for_any_chunk_count():
             sim.compiled.eos_loop(sim.rho, sim.m, p, p_rho2, vol, sim.prm)
             for got, want in ((sim.work.p, p), (sim.work.p_rho2, p_rho2), (sim.work.vol, vol)):
                 assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max()), (name, chunks)
+
+
+
+def test_the_gather_is_fused_where_a_step_outgrows_the_largest_cache():
+    """The structure is chosen at set-up by the step's bytes against the largest cache
+    (sph.compose.fuse_gather_for): a step's per-particle arrays, two states and the
+    evaluation's, are 228 B per particle with the modern preset (no shifting), so the dam break
+    at dx = 8 mm (under 1 MB) is built with separate passes, and a 32 MB cache
+    takes the fused pass from about 147 k particles."""
+    from scenes import load_scene
+    from sph import compose as C
+    from sph.solver import Simulation
+    assert C.last_level_cache_bytes() >= 1 << 20
+    assert not C.fuse_gather_for(32 << 20, cache_bytes=32 << 20)
+    assert C.fuse_gather_for((32 << 20) + 1, cache_bytes=32 << 20)
+    sim = Simulation(load_scene("dam_break", preset="modern", overrides=["numerics.dx=0.008"]))
+    assert sim.step_bytes() == 228 * sim.x.size
+    assert not sim.compiled.fused_gather
+    assert C.fuse_gather_for(228 * 147_200, cache_bytes=32 << 20) and not C.fuse_gather_for(
+        228 * 147_100, cache_bytes=32 << 20)
 
 
 def _guard_reference(sim):
