@@ -448,15 +448,15 @@ def _gather_slot(indent: str) -> str:
     """Slot g of the cell order filled from particle order[g] of the unsorted state (every array
     but the kind, which ``gather_kind`` moved first, and the cell ids, which the counting sort
     wrote), with its equation of state: p, p / rho^2 and m / rho."""
-    lines = ["o = order[g]"] + [f"b_{f}[g] = a_{f}[o]" for f in _GATHERED] + [
-        "rho_g = b_rho[g]", "p_g = eos(rho_g, prm)", "inv_rho = 1.0 / rho_g", "p[g] = p_g",
-        "p_rho2[g] = p_g * inv_rho * inv_rho", "vol[g] = b_m[g] * inv_rho"]
+    lines = ["o = order[g]"] + [f"dst_{f}[g] = src_{f}[o]" for f in _GATHERED] + [
+        "rho_g = dst_rho[g]", "p_g = eos(rho_g, prm)", "inv_rho = 1.0 / rho_g", "p[g] = p_g",
+        "p_rho2[g] = p_g * inv_rho * inv_rho", "vol[g] = dst_m[g] * inv_rho"]
     return "".join(f"{indent}{line}\n" for line in lines)
 
 
 _FUSED_DOC = """The neighbour sort's gather and the equation of state, fused into the force pass:
     each chunk fills its own slots of the cell order (from ``order``, the counting sort's
-    permutation of the unsorted state ``a`` into ``b``) just ahead of the traversal, up to the
+    permutation of the unsorted state ``src`` into ``dst``) just ahead of the traversal, up to the
     end of the R rows above the particle it is at, so that a pair's data are read from the
     caches they were just written to and not, past the L3, from main memory; the slots that an
     earlier chunk's stencils reach past its end are filled first, in a pass of their own. The
@@ -465,8 +465,9 @@ _FUSED_DOC = """The neighbour sort's gather and the equation of state, fused int
     """
 
 _FUSED_BIND = "".join(f"    {line}\n" for line in (
-    ["s = Fields(b.x, b.y, b.vx, b.vy, b.rho, w.p, b.m, b.kind, w.p_rho2, w.vol)", "cell = b.cell"]
-    + [f"a_{f} = a.{f}" for f in _GATHERED] + [f"b_{f} = b.{f}" for f in _GATHERED]
+    ["s = Fields(dst.x, dst.y, dst.vx, dst.vy, dst.rho, w.p, dst.m, dst.kind, w.p_rho2, w.vol)",
+     "cell = dst.cell"]
+    + [f"src_{f} = src.{f}" for f in _GATHERED] + [f"dst_{f} = dst.{f}" for f in _GATHERED]
     + ["p = w.p", "p_rho2 = w.p_rho2", "vol = w.vol", "n_rows = grid.n_rows"]))
 
 
@@ -492,14 +493,14 @@ def _force_loop_variants(template: str) -> tuple[str, str]:
                 "                while g < ahead:\n" + _gather_slot(" " * 20) + "                    g += 1\n")
     tail = ("        # the rest of the chunk: removed particles, in the sink cell past the grid\n"
             "        while g < hi:\n" + _gather_slot(" " * 12) + "            g += 1\n")
-    fused = fill(template, signature="gather_force_loop(a, b, cell_start, order, grid, w, prm)",
+    fused = fill(template, signature="gather_force_loop(src, dst, cell_start, order, grid, w, prm)",
                  doc=_FUSED_DOC, bind=_FUSED_BIND, head=head, start=start, frontier=frontier, tail=tail)
     return plain, fused
 
 
 def _loops(with_walls: bool, with_summation: bool, with_sink: bool, symplectic: bool,
            with_sensors: bool = False, with_shift: bool = False, with_ghosts: bool = False,
-           fuse_gather: bool = False) -> list[str]:
+           fused: bool = False) -> list[str]:
     wall_one = ("                        elif ka == WALL:\n"
                 "                            d = wall_pair(a_, b_, sx, sy, r2, w_ij, f_ij, s, prm)[2]\n") if with_walls else ""
     wall_drho = "sd if kind[i] == WALL else 0.0" if with_walls else "0.0"
@@ -666,10 +667,8 @@ def eos_loop(rho, m, p, p_rho2, vol, prm):
         p[i] = p_i
         p_rho2[i] = p_i * inv_rho * inv_rho
         vol[i] = m[i] * inv_rho''']
-    # the force loop as itself and, when asked for (:func:`fuse_gather_for`), fused with the
-    # gather and the equation of state, where nothing runs between them (no summation density,
-    # no ghost nodes)
-    fused = fuse_gather and not (with_summation or with_ghosts)
+    # the force loop as itself and, with ``fused``, also with the gather and the equation of
+    # state inside it
     marker = '@njit(parallel=True, fastmath=FASTMATH, cache=True)\ndef <signature>'
     pair_helpers, loop = out[0].split(marker)
     plain, gather_force = _force_loop_variants(marker + loop)
@@ -897,12 +896,14 @@ def generate(kernel_name: str, effects: tuple[Effect, ...], integrator: str,
         src.parts.append("@njit(inline=\"always\", fastmath=FASTMATH)\n"
                          "def ghost_state(g, gx, gy, rho_b, prm):\n"
                          f"    return {ghost[0]}(g, gx, gy, rho_b, prm, {ghost[1]})")
+    # the gather goes inside the force pass only where no stage comes between them
+    fused = fuse_gather and summation is None and ghost is None
     src.parts += _loops(bool(calls["wall_pair"]), summation is not None, bool(calls["fluid_sink"]),
                         integrator == "symplectic", sensors, shift is not None, ghost is not None,
-                        fuse_gather)
+                        fused)
     doc = ("Composed SPH loops (generated by sph.compose; do not edit).\n\n"
            f"kernel {kernel_name}; integrator {integrator}; {'wall sensors; ' if sensors else ''}"
-           f"{'the gather in the force pass; ' if 'def gather_force_loop' in ''.join(src.parts) else ''}"
+           f"{'the gather in the force pass; ' if fused else ''}"
            "effects in order, with their slot offsets:\n"
            + "".join(f"  {e.name} @ prm[{offsets[e.name]}:{offsets[e.name] + len(e.slots)}]\n" for e in effects)
            + "\nnumba caches the compiled code beside this file (cache=True).\n")
@@ -1019,8 +1020,9 @@ def fuse_gather_for(step_bytes: int, cache_bytes: int | None = None) -> bool:
     when its arrays (``step_bytes``: the two states and the evaluation's per-particle arrays)
     outgrow the largest cache. Past it, separate gather and EOS passes leave the force pass to
     read the sorted state back from main memory, and the fused pass is faster (whole steps of the
-    weak flume at 320 k particles, 88 MB: 1.02-1.10 in six runs); within it, the separate passes
-    are (0.93 at 5.5 k particles, 0.96 at 21 k; 80 k, 22 MB against 32 MB of L3: 0.94-1.02).
+    weak flume at 320 k particles, 73 MB of such arrays: 1.02-1.10 in six runs); within it, the
+    separate passes are (0.93 at 5.5 k particles, 0.96 at 21 k; at 80 k, 18 MB against 32 MB of
+    L3, 0.94-1.02).
     docs/sph.md, Throughput."""
     return step_bytes > (last_level_cache_bytes() if cache_bytes is None else cache_bytes)
 
