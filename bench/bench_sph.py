@@ -149,11 +149,10 @@ def print_rows(rows: list[dict], label: str) -> None:
         print(f"cost per step ~ N^{slope:.3f} (all particles), ~ N_fluid^{slope_fluid:.3f} (fluid particles; "
               f"wall share {share[0]:.0%} -> {share[-1]:.0%}: a cost proportional to the fluid particles "
               f"reads N^{mix:.3f}), from each size's best round", flush=True)
-        if "seconds_per_step_rounds" in rows[0]:
-            every, fluid = round_exponent_summary(rows), round_exponent_summary(rows, "fluid")
-            print(f"cost per step ~ N^{every['median']:.3f} (quartiles {every['q1']:.3f}-{every['q3']:.3f}), "
-                  f"~ N_fluid^{fluid['median']:.3f} ({fluid['q1']:.3f}-{fluid['q3']:.3f}): the median of the "
-                  f"{len(every['rounds'])} rounds' exponents, each from one round's sizes", flush=True)
+        every, fluid = round_exponent_summary(rows), round_exponent_summary(rows, "fluid")
+        print(f"cost per step ~ N^{every['median']:.3f} (quartiles {every['q1']:.3f}-{every['q3']:.3f}), "
+              f"~ N_fluid^{fluid['median']:.3f} ({fluid['q1']:.3f}-{fluid['q3']:.3f}): the median of the "
+              f"{len(every['rounds'])} rounds' exponents, each from one round's sizes", flush=True)
     if len(rows) > 2:
         cost_fluid, cost_wall, worst = kind_costs(rows)
         print(f"time per step = a N_fluid + b N_wall: a = {cost_fluid * 1e9:.1f} ns per fluid particle-step, "
@@ -375,9 +374,10 @@ def stages(scenes, repeats: int = 30, rounds: int = 3) -> list[dict]:
     print(f"  {'sum of the stages':<48} {cells}" + growth(totals))
     if FUSED_STAGE in best[0]:
         # a step runs the fused stage in place of the three it fuses
-        fused = [t - sum(r["ms"][k] for k in FUSED_PARTS) + r["ms"][FUSED_STAGE] for t, r in zip(totals, rows)]
-        cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(fused, rows))
-        print(f"  {'sum of the stages, the three fused':<48} {cells}" + growth(fused))
+        fused_totals = [t - sum(r["ms"][k] for k in FUSED_PARTS) + r["ms"][FUSED_STAGE]
+                        for t, r in zip(totals, rows)]
+        cells = "  ".join(f"{t:7.3f} |{t / r['particles'] * 1e6:6.1f}" for t, r in zip(fused_totals, rows))
+        print(f"  {'sum of the stages, the three fused':<48} {cells}" + growth(fused_totals))
     # the gather on a state already in cell order is a copy: per particle it reads and writes
     # every state array but the cell ids, and reads the permutation
     moved = [2 * sum(a.itemsize for name, a in sim.state._asdict().items() if name != "cell")
